@@ -79,50 +79,95 @@ class AirfoilTable {
                              double alpha_max = 3.14159265358979323846,
                              AirfoilExtensionOptions options = {});
 
-  /// Bilinear lookup; alpha in rad (any value, wrapped to [-pi, pi)), mach clamped to the table.
-  AirfoilCoefficients Lookup(double mach, double alpha) const noexcept {
-    // wrap alpha into [-pi, pi)
-    constexpr double kPi = 3.14159265358979323846;
-    if (alpha >= kPi || alpha < -kPi) alpha -= 2 * kPi * std::floor((alpha + kPi) / (2 * kPi));
-    double x = (alpha + kPi) * inv_step_;
-    if (!(x >= 0)) x = 0;  // also NaN: never cast a NaN to int; NaN inputs still give NaN loads
-    int i = static_cast<int>(std::min(x, static_cast<double>(n_alpha_)));
-    if (i > n_alpha_ - 2) i = n_alpha_ - 2;
-    if (i < 0) i = 0;
-    const double t = x - i;
-    // Mach row and weight (clamped)
-    int j = 0;
-    double u = 0;
-    if (n_mach_ > 1) {
-      if (!(mach > mach_[0])) {  // also NaN
-        j = 0;
-      } else if (mach >= mach_[n_mach_ - 1]) {
-        j = n_mach_ - 2;
-        u = 1;
-      } else {
-        // O(1): uniform buckets no wider than the narrowest Mach segment, then one step
-        int b = static_cast<int>((mach - mach_[0]) * inv_bucket_);
-        if (b > n_bucket_ - 1) b = n_bucket_ - 1;
-        j = bucket_[b];
-        if (mach > mach_[j + 1]) ++j;
-        u = (mach - mach_[j]) * inv_dmach_[j];
+  /// Grid cell of (mach, alpha): the first nodes p0, p1 of the two Mach rows and the bilinear weights.
+  struct Cell {
+    const double* p0;
+    const double* p1;
+    double u, w00, w01, w10, w11;
+  };
+
+  /// The resampled grid by value (pointers and sizes): a loop holding a Grid keeps its fields in
+  /// registers instead of reloading them from the table after every store.
+  struct Grid {
+    const double* nodes;      // [mach][alpha][cl, cd, cm]
+    const double* mach;       // Mach nodes
+    const double* inv_dmach;  // 1 / (mach[j + 1] - mach[j])
+    const int* bucket;        // Mach segment at the start of each uniform bucket
+    double inv_bucket, inv_step;
+    int n_bucket, n_mach, n_alpha;
+
+    Cell Locate(double mach_number, double alpha) const noexcept {
+      // wrap alpha into [-pi, pi)
+      constexpr double kPi = 3.14159265358979323846;
+      if (alpha >= kPi || alpha < -kPi) alpha -= 2 * kPi * std::floor((alpha + kPi) / (2 * kPi));
+      double x = (alpha + kPi) * inv_step;
+      if (!(x >= 0)) x = 0;  // also NaN: never cast a NaN to int; NaN inputs still give NaN loads
+      int i = static_cast<int>(std::min(x, static_cast<double>(n_alpha)));
+      if (i > n_alpha - 2) i = n_alpha - 2;
+      if (i < 0) i = 0;
+      const double t = x - i;
+      // Mach row and weight (clamped)
+      int j = 0;
+      double u = 0;
+      if (n_mach > 1) {
+        if (!(mach_number > mach[0])) {  // also NaN
+          j = 0;
+        } else if (mach_number >= mach[n_mach - 1]) {
+          j = n_mach - 2;
+          u = 1;
+        } else {
+          // O(1): uniform buckets no wider than the narrowest Mach segment, then one step
+          int b = static_cast<int>((mach_number - mach[0]) * inv_bucket);
+          if (b > n_bucket - 1) b = n_bucket - 1;
+          j = bucket[b];
+          if (mach_number > mach[j + 1]) ++j;
+          u = (mach_number - mach[j]) * inv_dmach[j];
+        }
+      }
+      Cell k;
+      k.p0 = nodes + 3 * (static_cast<size_t>(j) * n_alpha + i);
+      k.p1 = u > 0 ? k.p0 + 3 * n_alpha : k.p0;  // row j + 1 exists (and is read) only when u > 0
+      k.u = u;
+      k.w00 = (1 - t) * (1 - u);
+      k.w01 = t * (1 - u);
+      k.w10 = (1 - t) * u;
+      k.w11 = t * u;
+      return k;
+    }
+
+    AirfoilCoefficients Lookup(double mach_number, double alpha) const noexcept {
+      const Cell k = Locate(mach_number, alpha);
+      AirfoilCoefficients c;
+      c.cl = k.w00 * k.p0[0] + k.w01 * k.p0[3];
+      c.cd = k.w00 * k.p0[1] + k.w01 * k.p0[4];
+      c.cm = k.w00 * k.p0[2] + k.w01 * k.p0[5];
+      if (k.u > 0) {
+        c.cl += k.w10 * k.p1[0] + k.w11 * k.p1[3];
+        c.cd += k.w10 * k.p1[1] + k.w11 * k.p1[4];
+        c.cm += k.w10 * k.p1[2] + k.w11 * k.p1[5];
+      }
+      return c;
+    }
+
+    /// C_l and C_d only, the same values as Lookup: the blade-element loop has no use for C_m.
+    void LookupLiftDrag(double mach_number, double alpha, double& cl, double& cd) const noexcept {
+      const Cell k = Locate(mach_number, alpha);
+      cl = k.w00 * k.p0[0] + k.w01 * k.p0[3];
+      cd = k.w00 * k.p0[1] + k.w01 * k.p0[4];
+      if (k.u > 0) {
+        cl += k.w10 * k.p1[0] + k.w11 * k.p1[3];
+        cd += k.w10 * k.p1[1] + k.w11 * k.p1[4];
       }
     }
-    const double* p0 = &grid_[3 * (static_cast<size_t>(j) * n_alpha_ + i)];
-    AirfoilCoefficients c;
-    const double w00 = (1 - t) * (1 - u), w01 = t * (1 - u);
-    c.cl = w00 * p0[0] + w01 * p0[3];
-    c.cd = w00 * p0[1] + w01 * p0[4];
-    c.cm = w00 * p0[2] + w01 * p0[5];
-    if (u > 0) {
-      const double* p1 = p0 + 3 * n_alpha_;
-      const double w10 = (1 - t) * u, w11 = t * u;
-      c.cl += w10 * p1[0] + w11 * p1[3];
-      c.cd += w10 * p1[1] + w11 * p1[4];
-      c.cm += w10 * p1[2] + w11 * p1[5];
-    }
-    return c;
+  };
+
+  Grid grid() const noexcept {
+    return Grid{grid_.data(), mach_.data(), inv_dmach_.data(), bucket_.data(), inv_bucket_, inv_step_,
+                n_bucket_, n_mach_, n_alpha_};
   }
+
+  /// Bilinear lookup; alpha in rad (any value, wrapped to [-pi, pi)), mach clamped to the table.
+  AirfoilCoefficients Lookup(double mach, double alpha) const noexcept { return grid().Lookup(mach, alpha); }
 
   /// Coefficients of the source (un-resampled, extended) model at one node-free point; slow
   /// (allocation-free but O(n)); used by tests to check the resampling.

@@ -62,10 +62,22 @@ struct RotorConsts {
   double s, rho, inv_a, omega, e;
 };
 
-// Evaluates all elements of one blade at azimuth (c, sn), flap (beta, beta_dot).
+// Scratch arrays of one blade evaluation, n elements each, in RotorAeroData::element_work.
+constexpr int kWorkArrays = 8;
+struct ElementWork {
+  double *UT, *UP, *UR, *U, *phi, *vi, *cl, *cd;
+  ElementWork(double* w, int n)
+      : UT(w), UP(w + n), UR(w + 2 * n), U(w + 3 * n), phi(w + 4 * n), vi(w + 5 * n), cl(w + 6 * n), cd(w + 7 * n) {}
+};
+
+// Evaluates all elements of one blade at azimuth (c, sn), flap (beta, beta_dot). Three passes
+// over the elements, each short and free of loop-carried dependencies except the final sums:
+// 1. velocities, inflow angle (selects only: vectorises); 2. airfoil table and tip loss;
+// 3. element forces and the blade sums (in element order). Every per-element expression is the
+// one of the physics in the header, evaluated in the same order as a single-pass loop would.
 inline BladeSums EvalBlade(const RotorAeroModel& model, const RotorAeroInputs& in, const RotorConsts& rc,
                            double c, double sn, double cb, double sb, double beta_dot, double omega_ref_R,
-                           double* elem_fu) {
+                           double* work, double* elem_fu) {
   const double s = rc.s;
   const Eigen::Vector3d e_r(c, -s * sn, 0), e_t(-sn, -s * c, 0), u(0, 0, -1);
   const Eigen::Vector3d er_f = cb * e_r + sb * u, n_f = -sb * e_r + cb * u;
@@ -86,44 +98,86 @@ inline BladeSums EvalBlade(const RotorAeroModel& model, const RotorAeroInputs& i
   const double I0 = k * in.lambda0;
   const double I1 = k * (in.lambda_s * sn + in.lambda_c * c);
   const double theta_b = in.theta0 + in.theta1c * c + in.theta1s * sn;
+  const double r_int = in.interference_radius, v_int = in.interference_velocity;
+  const RotorAeroModel::ElementArrays& el = model.element_arrays();
+  const int n = model.n_elements();
+  const double* __restrict r = el.r.data();
+  const double* __restrict r_bar = el.r_bar.data();
+  const ElementWork W(work, n);
+  double* __restrict UTa = W.UT;
+  double* __restrict UPa = W.UP;
+  double* __restrict URa = W.UR;
+  double* __restrict Ua = W.U;
+  double* __restrict phia = W.phi;
+  double* __restrict via = W.vi;
+
+  // 1. Element velocities (U_R before sweep), inflow angle.
+  for (int i = 0; i < n; ++i) {
+    double vi = I0 + I1 * r_bar[i];
+    vi += r[i] < r_int ? v_int : 0.0;
+    via[i] = vi;
+    UTa[i] = T0 + T1 * r[i];
+    UPa[i] = vi * cb + P0 + P1 * r[i];
+    URa[i] = -vi * sb - (R0 + R1 * r[i]);
+  }
+  if (model.any_sweep()) {
+    // sweep rotates (U_T, U_R) in the blade plane
+    for (int i = 0; i < n; ++i) {
+      const double ut = el.cos_sweep[i] * UTa[i] - el.sin_sweep[i] * URa[i];
+      URa[i] = el.sin_sweep[i] * UTa[i] + el.cos_sweep[i] * URa[i];
+      UTa[i] = ut;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    Ua[i] = std::sqrt(UTa[i] * UTa[i] + UPa[i] * UPa[i]);
+    phia[i] = detail::FastAtan2(UPa[i], UTa[i]);
+  }
+
+  // 2. Section coefficients; lift with the tip-loss factor. One airfoil for the whole blade (the
+  // usual case): its grid is held in registers across the loop.
   const TipLossKind tip = model.params().tip_loss;
   const PrandtlTable& prandtl = Prandtl();
-  const bool sweep = model.any_sweep();
-  BladeSums S;
-  int idx = 0;
-  for (const RotorAeroModel::ElementConst& el : model.element_consts()) {
-    double vi = I0 + I1 * el.r_bar;
-    if (el.r < in.interference_radius) vi += in.interference_velocity;
-    double UT = T0 + T1 * el.r;
-    const double UP = vi * cb + P0 + P1 * el.r;
-    double UR = -vi * sb - (R0 + R1 * el.r);
-    if (sweep) {
-      const double ut = el.cos_sweep * UT - el.sin_sweep * UR;
-      UR = el.sin_sweep * UT + el.cos_sweep * UR;
-      UT = ut;
-    }
-    const double U2 = UT * UT + UP * UP;
-    const double U = std::sqrt(U2);
-    const double phi = detail::FastAtan2(UP, UT);
-    const double alpha = theta_b + el.twist - phi;
-    const AirfoilCoefficients co = el.table->Lookup(U * rc.inv_a, alpha);
-    double cl = co.cl * el.lift_factor;
+  const double* __restrict twist = el.twist.data();
+  const double* __restrict lift_factor = el.lift_factor.data();
+  const double* __restrict tip_f_coef = el.tip_f_coef.data();
+  double* __restrict cla = W.cl;
+  double* __restrict cda = W.cd;
+  const double inv_a = rc.inv_a;
+  auto section = [&](const AirfoilTable::Grid& g, int i) {
+    double cl, cd;
+    g.LookupLiftDrag(Ua[i] * inv_a, theta_b + twist[i] - phia[i], cl, cd);
+    cl *= lift_factor[i];
     if (tip == TipLossKind::kPrandtl) {
       // F = (2/pi) acos(exp(-f)) (tabulated); for f > 12, 1 - F < 4e-6: skipped (inboard)
-      const double f = el.tip_f_coef / std::max(std::abs(phi), 0.01);
+      const double f = tip_f_coef[i] / std::max(std::abs(phia[i]), 0.01);
       if (f < 12) cl *= prandtl(f);
     }
-    const double kq = rc.rho * el.half_c_dr * U;
-    const double Fn = kq * (cl * UT - co.cd * UP);
-    double Ft = kq * (cl * UP + co.cd * UT);
-    double Fr = kq * co.cd * UR;
+    cla[i] = cl;
+    cda[i] = cd;
+  };
+  if (model.single_airfoil()) {
+    const AirfoilTable::Grid g = el.table[0]->grid();
+    for (int i = 0; i < n; ++i) section(g, i);
+  } else {
+    for (int i = 0; i < n; ++i) section(el.table[i]->grid(), i);
+  }
+
+  // 3. Element forces and the blade sums.
+  const bool sweep = model.any_sweep();
+  BladeSums S;
+  for (int i = 0; i < n; ++i) {
+    const double UT = UTa[i], UP = UPa[i], UR = URa[i], cl = cla[i], cd = cda[i];
+    const double kq = rc.rho * el.half_c_dr[i] * Ua[i];
+    const double Fn = kq * (cl * UT - cd * UP);
+    double Ft = kq * (cl * UP + cd * UT);
+    double Fr = kq * cd * UR;
     if (sweep) {
-      const double ft = el.cos_sweep * Ft + el.sin_sweep * Fr;
-      Fr = -el.sin_sweep * Ft + el.cos_sweep * Fr;
+      const double ft = el.cos_sweep[i] * Ft + el.sin_sweep[i] * Fr;
+      Fr = -el.sin_sweep[i] * Ft + el.cos_sweep[i] * Fr;
       Ft = ft;
     }
     const double fr = -Fn * sb + Fr * cb, ft = -Ft, fu = Fn * cb + Fr * sb;
-    const double a = a0 + a1 * el.r, b = b0 + b1 * el.r;
+    const double a = a0 + a1 * r[i], b = b0 + b1 * r[i];
     S.fr += fr;
     S.ft += ft;
     S.fu += fu;
@@ -131,11 +185,10 @@ inline BladeSums EvalBlade(const RotorAeroModel& model, const RotorAeroInputs& i
     S.a_fu += a * fu;
     S.b_fr += b * fr;
     S.b_ft += b * ft;
-    S.flap += (el.r - e) * Fn;
-    S.p_ind += Fn * vi;
-    S.p_prof += kq * co.cd * (U2 + UR * UR);
-    if (elem_fu) elem_fu[idx] = fu;
-    ++idx;
+    S.flap += el.r_minus_e[i] * Fn;
+    S.p_ind += Fn * via[i];
+    S.p_prof += kq * cd * ((UT * UT + UP * UP) + UR * UR);
+    if (elem_fu) elem_fu[i] = fu;
   }
   return S;
 }
@@ -304,6 +357,7 @@ RotorAeroModel::RotorAeroModel(RotorAeroParams params) : params_(std::move(param
     k.cos_sweep = std::cos(e.sweep);
     k.sin_sweep = std::sin(e.sweep);
     if (e.sweep != 0) any_sweep_ = true;
+    if (e.airfoil != params_.elements.front().airfoil) single_airfoil_ = false;
     k.half_c_dr = 0.5 * e.chord * e.dr;
     k.lift_factor = 1;
     if (params_.tip_loss == TipLossKind::kTipFactor)
@@ -311,6 +365,16 @@ RotorAeroModel::RotorAeroModel(RotorAeroParams params) : params_(std::move(param
     k.tip_f_coef = 0.5 * params_.n_blades * (1 - k.r_bar) / k.r_bar;
     k.table = params_.airfoils[e.airfoil].get();
     elem_.push_back(k);
+    arr_.r.push_back(k.r);
+    arr_.r_bar.push_back(k.r_bar);
+    arr_.r_minus_e.push_back(k.r - params_.hinge_offset);
+    arr_.twist.push_back(k.twist);
+    arr_.cos_sweep.push_back(k.cos_sweep);
+    arr_.sin_sweep.push_back(k.sin_sweep);
+    arr_.half_c_dr.push_back(k.half_c_dr);
+    arr_.lift_factor.push_back(k.lift_factor);
+    arr_.tip_f_coef.push_back(k.tip_f_coef);
+    arr_.table.push_back(k.table);
     sum_c += e.chord * e.dr;
     sum_c3 += e.chord * e.r * e.r * e.dr;
   }
@@ -327,7 +391,8 @@ RotorAeroData::RotorAeroData(const RotorAeroModel& model)
     : blade_force_S(model.n_blades(), Eigen::Vector3d::Zero()),
       blade_moment_S(model.n_blades(), Eigen::Vector3d::Zero()),
       flap_moment(model.n_blades(), 0.0),
-      element_thrust(model.n_elements(), 0.0) {}
+      element_thrust(model.n_elements(), 0.0),
+      element_work(static_cast<size_t>(kWorkArrays) * model.n_elements(), 0.0) {}
 
 namespace {
 
@@ -371,7 +436,7 @@ void CalcBladeResolved(const RotorAeroModel& model, RotorAeroData& data, const R
     const double beta_dot = in.flap_rate.empty() ? 0.0 : in.flap_rate[k];
     const double cb = beta == 0 ? 1.0 : std::cos(beta), sb = beta == 0 ? 0.0 : std::sin(beta);
     const BladeSums S = EvalBlade(model, in, rc, c, sn, cb, sb, beta_dot, omega_ref * p.radius,
-                                     k == 0 ? data.element_thrust.data() : nullptr);
+                                  data.element_work.data(), k == 0 ? data.element_thrust.data() : nullptr);
     BladeToS(S, rc.s, c, sn, data.blade_force_S[k], data.blade_moment_S[k]);
     data.flap_moment[k] = S.flap;
     L.force_S += data.blade_force_S[k];
@@ -401,7 +466,8 @@ void CalcAzimuthAveraged(const RotorAeroModel& model, RotorAeroData& data, const
   const int M = p.azimuth_stations;
   for (int j = 0; j < M; ++j) {
     const double c = model.station_cos()[j], sn = model.station_sin()[j];
-    const BladeSums S = EvalBlade(model, in, rc, c, sn, cb, sb, beta_dot, omega_ref * p.radius, nullptr);
+    const BladeSums S = EvalBlade(model, in, rc, c, sn, cb, sb, beta_dot, omega_ref * p.radius,
+                                  data.element_work.data(), nullptr);
     BladeToS(S, rc.s, c, sn, f, m);
     f_sum += f;
     m_sum += m;

@@ -50,17 +50,20 @@ namespace detail {
 /// atan2 by an odd minimax polynomial on [0, 1] and octant reduction; |error| < 1e-5 rad
 /// (checked against std::atan2 in tests); several times cheaper than libm's atan2.
 inline double FastAtan2(double y, double x) {
+  // Written without early returns or if-statements (selects only) so that the element loop
+  // vectorises; same values as the branchy form (FastAtan2(0, 0) = 0).
   constexpr double kPi = 3.14159265358979323846;
   const double aax = x < 0 ? -x : x, ay = y < 0 ? -y : y;
+  const bool steep = ay > aax;
   const double mx = aax > ay ? aax : ay, mn = aax > ay ? ay : aax;
-  if (mx == 0) return 0;
-  const double a = mn / mx;
+  const double a = mn / (mx == 0 ? 1.0 : mx);
   const double s = a * a;
   double r = ((((((-0.01172120 * s + 0.05265332) * s - 0.11643287) * s + 0.19354346) * s - 0.33262347) * s +
                0.99997726) * a);
-  if (ay > aax) r = kPi / 2 - r;
-  if (x < 0) r = kPi - r;
-  return y < 0 ? -r : r;
+  r = steep ? kPi / 2 - r : r;
+  r = x < 0 ? kPi - r : r;
+  r = y < 0 ? -r : r;
+  return mx == 0 ? 0.0 : r;
 }
 }  // namespace detail
 
@@ -143,16 +146,27 @@ class RotorAeroModel {
     const AirfoilTable* table;
   };
   const std::vector<ElementConst>& element_consts() const { return elem_; }
+  /// The same per-element constants as parallel arrays (the element loop's layout), plus the
+  /// distance r - e from the flap hinge.
+  struct ElementArrays {
+    std::vector<double> r, r_bar, r_minus_e, twist, cos_sweep, sin_sweep, half_c_dr, lift_factor, tip_f_coef;
+    std::vector<const AirfoilTable*> table;
+  };
+  const ElementArrays& element_arrays() const { return arr_; }
   const std::vector<double>& station_cos() const { return st_cos_; }
   const std::vector<double>& station_sin() const { return st_sin_; }
   bool any_sweep() const { return any_sweep_; }
+  /// True when every element uses the same airfoil table.
+  bool single_airfoil() const { return single_airfoil_; }
 
  private:
   RotorAeroParams params_;
   std::vector<ElementConst> elem_;
+  ElementArrays arr_;
   std::vector<double> st_cos_, st_sin_;
   double area_ = 0, solidity_ = 0, solidity_t_ = 0;
   bool any_sweep_ = false;
+  bool single_airfoil_ = true;
 };
 
 /// Inputs of one rotor evaluation (fill in one place per derivative evaluation).
@@ -198,6 +212,7 @@ struct RotorAeroData {
   std::vector<Eigen::Vector3d> blade_moment_S;  ///< about the hub centre
   std::vector<double> flap_moment;              ///< N m about each blade's flap hinge
   std::vector<double> element_thrust;           ///< N per element of blade 0 (last blade-resolved call)
+  std::vector<double> element_work;             ///< scratch of the element loop (not an output)
 };
 
 /// Each blade at its actual azimuth psi + 2 pi k / N_b: instantaneous loads.

@@ -1,7 +1,10 @@
 #include "core/aero/blade_element.h"
 
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "tests/core/aero/aero_test_rotors.h"
 
@@ -314,4 +317,162 @@ TEST_CASE("tabulated Prandtl tip-loss factor matches (2/pi) acos(exp(-f)) to 2e-
   // Beyond f = 12 the factor is taken as 1: its exact value differs by less than 4e-6 there.
   CHECK(rotorsweep::aero::PrandtlTipLossFactor(12.0) == 1.0);
   CHECK(1.0 - 2.0 / 3.14159265358979323846 * std::acos(std::exp(-12.0)) < 4e-6);
+}
+
+namespace {
+// Straightforward reference evaluation of one rotor from the header's equations: every element
+// built as a point with its own velocity vector (hinge, flapped span, w x p, flap rate) and force
+// vector, summed as vectors; no hoisted linear-in-r coefficients, no staged loops. Outputs:
+// force, moment about the hub centre, thrust, torque, induced and profile power, C_L_S, C_M_S,
+// per-blade flap moments; `scale` collects sums of magnitudes (the round-off yardstick).
+struct Reference {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+  double p_ind = 0, p_prof = 0, cm = 0, cl = 0;
+  std::vector<double> flap;
+  double scale_f = 0, scale_p = 0;
+};
+
+void ReferenceBlade(const RotorAeroParams& p, const RotorAeroInputs& in, double psi, double beta, double beta_dot,
+                    double weight, Reference& out, double* flap_out) {
+  const double s = p.spin_sign, R = p.radius, e = p.hinge_offset;
+  const Eigen::Vector3d u(0, 0, -1);
+  const Eigen::Vector3d e_r(std::cos(psi), -s * std::sin(psi), 0), e_t(-std::sin(psi), -s * std::cos(psi), 0);
+  const Eigen::Vector3d er_f = std::cos(beta) * e_r + std::sin(beta) * u;
+  const Eigen::Vector3d n_f = -std::sin(beta) * e_r + std::cos(beta) * u;
+  const Eigen::Vector3d w = in.w_WS_S + s * in.omega * u;
+  const double omega_ref = std::max(in.omega, p.omega_floor);
+  for (const BladeElementSpec& el : p.elements) {
+    const Eigen::Vector3d pos = e * e_r + (el.r - e) * er_f;
+    const Eigen::Vector3d v = in.v_AS_S + w.cross(pos) + (el.r - e) * beta_dot * n_f;
+    double vi = in.ground_effect_factor * omega_ref * R *
+                (in.lambda0 + el.r / R * (in.lambda_s * std::sin(psi) + in.lambda_c * std::cos(psi)));
+    if (el.r < in.interference_radius) vi += in.interference_velocity;
+    const double UT0 = v.dot(e_t), UP = vi * std::cos(beta) + v.dot(n_f), UR0 = -vi * std::sin(beta) - v.dot(er_f);
+    const double cL = std::cos(el.sweep), sL = std::sin(el.sweep);
+    const double UT = cL * UT0 - sL * UR0, UR = sL * UT0 + cL * UR0;
+    const double U = std::hypot(UT, UP);
+    const double phi = detail::FastAtan2(UP, UT);
+    const double theta = in.theta0 + el.twist + in.theta1c * std::cos(psi) + in.theta1s * std::sin(psi);
+    const AirfoilCoefficients co = p.airfoils[el.airfoil]->Lookup(U / in.speed_of_sound, theta - phi);
+    double cl = co.cl;
+    if (p.tip_loss == TipLossKind::kTipFactor)
+      cl *= std::clamp((p.tip_factor * R - (el.r - 0.5 * el.dr)) / el.dr, 0.0, 1.0);
+    if (p.tip_loss == TipLossKind::kPrandtl)
+      cl *= PrandtlTipLossFactor(0.5 * p.n_blades * (1 - el.r / R) / (el.r / R * std::max(std::abs(phi), 0.01)));
+    const double kq = 0.5 * in.density * U * el.chord * el.dr;
+    const double Fn = kq * (cl * UT - co.cd * UP), Ft_s = kq * (cl * UP + co.cd * UT), Fr_s = kq * co.cd * UR;
+    const double Ft = cL * Ft_s + sL * Fr_s, Fr = -sL * Ft_s + cL * Fr_s;
+    const Eigen::Vector3d F = Fn * n_f - Ft * e_t + Fr * er_f;
+    out.force += weight * F;
+    out.moment += weight * pos.cross(F);
+    out.p_ind += weight * Fn * vi;
+    out.p_prof += weight * kq * co.cd * (U * U + UR * UR);
+    out.cm += weight * F.dot(u) * pos.dot(e_r) * std::cos(psi);
+    out.cl += weight * F.dot(u) * pos.dot(e_r) * std::sin(psi);
+    if (flap_out) *flap_out += (el.r - e) * Fn;
+    out.scale_f += weight * (std::abs(Fn) + std::abs(Ft) + std::abs(Fr));
+    out.scale_p += weight * (std::abs(Fn * vi) + std::abs(kq * co.cd) * (U * U + UR * UR));
+  }
+}
+
+Reference ReferenceRotor(const RotorAeroParams& p, const RotorAeroInputs& in, bool averaged) {
+  Reference out;
+  out.flap.assign(p.n_blades, 0.0);
+  if (averaged) {
+    const double beta = in.flap_angle.empty() ? 0.0 : in.flap_angle[0];
+    const double beta_dot = in.flap_rate.empty() ? 0.0 : in.flap_rate[0];
+    double flap = 0;
+    for (int j = 0; j < p.azimuth_stations; ++j)
+      ReferenceBlade(p, in, 2 * kPi * j / p.azimuth_stations, beta, beta_dot,
+                     static_cast<double>(p.n_blades) / p.azimuth_stations, out, &flap);
+    for (double& f : out.flap) f = flap / p.azimuth_stations;
+  } else {
+    for (int k = 0; k < p.n_blades; ++k)
+      ReferenceBlade(p, in, in.psi + 2 * kPi * k / p.n_blades, in.flap_angle.empty() ? 0.0 : in.flap_angle[k],
+                     in.flap_rate.empty() ? 0.0 : in.flap_rate[k], 1.0, out, &out.flap[k]);
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("Element loop equals a straightforward per-element vector evaluation to round-off (random inputs)") {
+  // Cross-check of two implementations: the production loop (hoisted linear-in-r velocities,
+  // staged passes) against ReferenceRotor above, on seeded random flight states with flapping,
+  // sweep, interference, every tip-loss kind, both spins, Mach up to the table's clamp and
+  // reversed flow. Required: |difference| <= 1e-12 x (sum of magnitudes of the summed terms).
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  auto uniform = [&state](double lo, double hi) {  // splitmix64: a seeded, test-local stream
+    state += 0x9E3779B97F4A7C15ull;
+    std::uint64_t z = state;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return lo + (hi - lo) * static_cast<double>(z >> 11) * 0x1.0p-53;
+  };
+  double worst = 0;
+  int cases = 0;
+  for (TipLossKind tip : {TipLossKind::kNone, TipLossKind::kPrandtl, TipLossKind::kTipFactor}) {
+    for (int spin : {+1, -1}) {
+      for (int variant = 0; variant < 3; ++variant) {
+        RotorAeroParams p = IngenuityRotorParams(12, spin, tip);
+        p.hinge_offset = 0.03;
+        p.tip_factor = 0.93;
+        p.azimuth_stations = 3 + variant;
+        if (variant == 2)
+          for (BladeElementSpec& el : p.elements) el.sweep = uniform(-0.3, 0.3);
+        const RotorAeroModel model(p);
+        RotorAeroData data(model);
+        for (int k = 0; k < 40; ++k) {
+          RotorAeroInputs in;
+          in.v_AS_S = Eigen::Vector3d(uniform(-40, 40), uniform(-10, 10), uniform(-8, 8));
+          in.w_WS_S = Eigen::Vector3d(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+          in.omega = k % 10 == 0 ? uniform(0, 2) : uniform(150, 380);
+          in.psi = uniform(-7, 7);
+          in.theta0 = uniform(-0.1, 0.5);
+          in.theta1c = uniform(-0.1, 0.1);
+          in.theta1s = uniform(-0.1, 0.1);
+          in.lambda0 = uniform(-0.02, 0.1);
+          in.lambda_s = uniform(-0.03, 0.03);
+          in.lambda_c = uniform(-0.03, 0.03);
+          in.ground_effect_factor = uniform(1, 1.4);
+          in.interference_velocity = uniform(-2, 8);
+          in.interference_radius = uniform(0, 0.6);
+          in.density = uniform(0.01, 0.02);
+          in.speed_of_sound = uniform(220, 245);
+          const double beta[2] = {uniform(-0.1, 0.1), uniform(-0.1, 0.1)};
+          const double beta_dot[2] = {uniform(-5, 5), uniform(-5, 5)};
+          if (k % 2 == 1) {
+            in.flap_angle = std::span<const double>(beta, 2);
+            in.flap_rate = std::span<const double>(beta_dot, 2);
+          }
+          for (bool averaged : {false, true}) {
+            averaged ? CalcAzimuthAveraged(model, data, in) : CalcBladeResolved(model, data, in);
+            const Reference ref = ReferenceRotor(p, in, averaged);
+            const RotorAeroLoads& L = data.loads;
+            const double sf = ref.scale_f, sm = ref.scale_f * p.radius, sp = ref.scale_p;
+            const double omega_ref = std::max(in.omega, p.omega_floor);
+            const double norm = in.density * model.disk_area() * std::pow(omega_ref * p.radius, 2) * p.radius;
+            double d = 0;
+            d = std::max(d, (L.force_S - ref.force).norm() / sf);
+            d = std::max(d, (L.moment_S - ref.moment).norm() / sm);
+            d = std::max(d, std::abs(L.thrust + ref.force.z()) / sf);
+            d = std::max(d, std::abs(L.torque - spin * ref.moment.z()) / sm);
+            d = std::max(d, std::abs(L.power_induced - ref.p_ind) / sp);
+            d = std::max(d, std::abs(L.power_profile - ref.p_prof) / sp);
+            d = std::max(d, std::abs(L.C_M_S - ref.cm / norm) * norm / sm);
+            d = std::max(d, std::abs(L.C_L_S - ref.cl / norm) * norm / sm);
+            for (int b = 0; b < p.n_blades; ++b) d = std::max(d, std::abs(data.flap_moment[b] - ref.flap[b]) / sm);
+            INFO("tip " << static_cast<int>(tip) << " spin " << spin << " variant " << variant << " case " << k
+                        << (averaged ? " averaged" : " resolved") << ": relative difference " << d);
+            CHECK(d <= 1e-12);
+            worst = std::max(worst, d);
+            ++cases;
+          }
+        }
+      }
+    }
+  }
+  INFO("worst relative difference " << worst << " over " << cases << " evaluations");
+  CHECK(worst > 0);  // the two implementations really are different computations
+  CHECK(cases == 1440);
 }
