@@ -1,6 +1,7 @@
 // Kernel benchmark: the figures of docs/performance.md "Kernel".
 //   1. real-time factor of the Ingenuity Flight-59 template on one core (thread CPU time of
-//      Simulator::Run), blade-resolved and azimuth-averaged;
+//      Simulator::Run), blade-resolved and azimuth-averaged at 500, 100 and 50 Hz controller rates,
+//      with the landing point, touchdown speed and energy against the blade-resolved 500 Hz flight;
 //   2. CPU time per simulated second against blades × elements (blade-resolved, a hover);
 //   3. azimuth-step convergence of the blade-resolved RK4 (landing point, touchdown speed, energy);
 //   4. peak resident memory of one `rotorsweep sim` child process (getrusage ru_maxrss);
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <memory>
 #include <new>
 #include <set>
@@ -98,19 +100,61 @@ std::string Hover(double seconds) {
          "\"duration\":" + std::to_string(seconds) + "},{\"type\":\"land\"}]";
 }
 
+// One configuration of the rtf table: rotor mode, controller rate, averaged-mode rk4 step, stations.
+struct RtfCase {
+  const char* mode;
+  const char* rate;
+  const char* step;
+  int stations;
+};
+
+std::vector<std::string> RtfSets(const RtfCase& c, bool navigation) {
+  std::vector<std::string> sets = {std::string("/simulation/rotor_mode=") + c.mode,
+                                   std::string("/controller/rate=\"") + c.rate + "\"",
+                                   std::string("/simulation/step=\"") + c.step + "\"",
+                                   "/simulation/azimuth_stations=" + std::to_string(c.stations)};
+  if (!navigation) sets.push_back("/navigation/enabled=false");
+  return sets;
+}
+
 void RealTimeFactor() {
-  std::printf("\n1. Real-time factor, Flight-59 template, one core (thread CPU time of Run)\n");
-  std::printf("%-18s %9s %9s %9s %12s %6s\n", "mode", "sim [s]", "cpu [s]", "RTF", "us/sim-ms", "load");
-  for (const char* mode : {"blade_resolved", "azimuth_averaged"}) {
-    double best = 1e30;
-    Timed t;
-    for (int rep = 0; rep < 3; ++rep) {  // best of three: the machine is shared
-      t = Fly({std::string("/simulation/rotor_mode=") + mode});
-      best = std::min(best, t.cpu);
+  // Reference: the template as it is (blade-resolved, 500 Hz controller, rk4 one step per tick).
+  // Differences are taken against the reference flown with the same navigation setting: with the
+  // navigation-error model on, a different controller rate draws a different realisation of the
+  // random walks (one draw set per tick), so the landing point moves by that realisation too.
+  const RtfCase cases[] = {
+      {"blade_resolved", "500 Hz", "2 ms", 4},    {"azimuth_averaged", "500 Hz", "2 ms", 4},
+      {"azimuth_averaged", "500 Hz", "2 ms", 3},  {"azimuth_averaged", "100 Hz", "10 ms", 4},
+      {"azimuth_averaged", "100 Hz", "10 ms", 3}, {"azimuth_averaged", "50 Hz", "10 ms", 3},
+      {"azimuth_averaged", "50 Hz", "20 ms", 3}};
+  for (bool navigation : {true, false}) {
+    std::printf("\n1%s. Real-time factor, Flight-59 template, one core (thread CPU time of Run, best of 3)%s\n",
+                navigation ? "a" : "b", navigation ? "" : ", navigation error off");
+    std::printf("%-16s %7s %6s %2s %7s %8s %7s %8s %9s %9s %8s %9s %5s\n", "mode", "ctrl", "step", "M",
+                "sim[s]", "cpu[s]", "RTF", "us/eval", "dN[m]", "dE[m]", "td[m/s]", "dE_bat[J]", "load");
+    Timed ref;
+    for (std::size_t k = 0; k < std::size(cases); ++k) {
+      const RtfCase& c = cases[k];
+      double best = 1e30;
+      Timed t;
+      for (int rep = 0; rep < 3; ++rep) {  // best of three: the machine is shared
+        t = Fly(RtfSets(c, navigation));
+        best = std::min(best, t.cpu);
+      }
+      if (k == 0) ref = t;
+      const double evals = Metric(t.summary, "rhs_evaluations");
+      std::printf("%-16s %7s %6s %2d %7.1f %8.3f %7.0f %8.2f %9.4f %9.4f %8.4f %9.1f %5.2f   (%s)\n",
+                  c.mode, c.rate, c.step, c.stations, t.status.time, best, t.status.time / best,
+                  1e6 * best / evals,
+                  Metric(t.summary, "landing_north") - Metric(ref.summary, "landing_north"),
+                  Metric(t.summary, "landing_east") - Metric(ref.summary, "landing_east"),
+                  Metric(t.summary, "touchdown_vertical_speed"),
+                  Metric(t.summary, "energy") - Metric(ref.summary, "energy"), Load1(),
+                  sim::OutcomeName(t.status.outcome));
     }
-    std::printf("%-18s %9.1f %9.3f %9.0f %12.2f %6.2f   (%s)\n", mode, t.status.time, best,
-                t.status.time / best, 1e3 * best / t.status.time, Load1(), sim::OutcomeName(t.status.outcome));
   }
+  std::printf("(us/eval: CPU time of Run per integrator derivative evaluation, ticks and logging included;\n"
+              " dN, dE, dE_bat: landing point and battery energy minus the first row's)\n");
 }
 
 void BladesElements() {
