@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/core.h>
+#include <limits>
 
 namespace rotorsweep::sim {
 
@@ -59,18 +60,22 @@ std::vector<RotorSetting> SettingsFrom(const SimulationModel& model,
 
 QuasiSteadyPoint CalcQuasiSteadyHover(const SimulationModel& model,
                                       const std::vector<ControlChannel>& channels,
-                                      const Eigen::VectorXd& c, double rho, double a) {
+                                      const Eigen::VectorXd& c, double rho, double a,
+                                      const std::vector<double>& lambda0_guess) {
   const std::size_t n = model.rotors.size();
   const std::vector<RotorSetting> set = SettingsFrom(model, channels, c);
   QuasiSteadyPoint p;
-  p.lambda0.assign(n, 0.05);
+  p.lambda0 = lambda0_guess.size() == n ? lambda0_guess : std::vector<double>(n, 0.05);
+  // Secant iteration per rotor on r(λ) = λ_steady(λ) − λ (a Jacobi sweep over the rotors, which
+  // couple through interference); the first step of each rotor is the relaxed fixed point.
+  std::vector<double> lambda_prev(n, 0.0), r_prev(n, 0.0);
+  std::vector<bool> has_prev(n, false);
   p.torque.assign(n, 0.0);
   p.power.assign(n, 0.0);
   std::vector<aero::RotorAeroData> data;
   data.reserve(n);
   for (const auto& r : model.rotors) data.emplace_back(*r.aero);
 
-  // Fixed-point iteration on the coupled steady inflows (relaxed).
   for (int it = 0; it < 200; ++it) {
     double change = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -105,11 +110,22 @@ QuasiSteadyPoint CalcQuasiSteadyHover(const SimulationModel& model,
       inflow_in.omega = set[i].omega;
       inflow_in.radius = R;
       const Eigen::Vector3d steady = aero::CalcSteadyInflow(rot.inflow, inflow_in);
-      const double next = 0.5 * p.lambda0[i] + 0.5 * steady[0];
-      change = std::max(change, std::abs(next - p.lambda0[i]));
+      const double lambda = p.lambda0[i];
+      const double r = steady[0] - lambda;
+      double next = lambda + 0.5 * r;
+      if (has_prev[i] && r != r_prev[i]) {
+        const double secant = lambda - r * (lambda - lambda_prev[i]) / (r - r_prev[i]);
+        // Keep the secant step when it stays in the physical range and does not overshoot wildly.
+        if (std::isfinite(secant) && secant > 0 && std::abs(secant - lambda) <= 4 * std::abs(r) + 1e-12)
+          next = secant;
+      }
+      lambda_prev[i] = lambda;
+      r_prev[i] = r;
+      has_prev[i] = true;
+      change = std::max(change, std::abs(r));  // the fixed-point residual, not the step
       p.lambda0[i] = next;
     }
-    if (change < 1e-10) break;
+    if (change < 1e-11) break;
   }
 
   // Wrench about the system centre of mass, in B.
@@ -141,23 +157,28 @@ TrimResult CalcHoverTrim(const SimulationModel& model, double rho, double a) {
     w[k] = ch.weight;
   }
   const Eigen::Vector4d target(model.total_mass * model.gravity.g, 0, 0, 0);
-  auto effectiveness = [&](const Eigen::VectorXd& c) {
+  // ∂u/∂c by central differences, each perturbed point's inflow started from `lambda0`.
+  auto effectiveness = [&](const Eigen::VectorXd& c, const std::vector<double>& lambda0) {
     Eigen::MatrixXd B(4, n);
     for (int k = 0; k < n; ++k) {
       const double h = r.channels[k].kind == ChannelKind::kSpeed ? 1e-3 * c[k] : 1e-4;
       Eigen::VectorXd cp = c, cm = c;
       cp[k] += h;
       cm[k] -= h;
-      B.col(k) = (CalcQuasiSteadyHover(model, r.channels, cp, rho, a).u -
-                  CalcQuasiSteadyHover(model, r.channels, cm, rho, a).u) /
+      B.col(k) = (CalcQuasiSteadyHover(model, r.channels, cp, rho, a, lambda0).u -
+                  CalcQuasiSteadyHover(model, r.channels, cm, rho, a, lambda0).u) /
                  (2 * h);
     }
     return B;
   };
 
+  // Chord-Newton iterations: B is refreshed only when an iteration fails to halve the residual
+  // (u(c) is close to linear near hover, so one B usually serves the whole trim).
   const double thrust_scale = std::max(target[0], 1e-6);
+  r.point = CalcQuasiSteadyHover(model, r.channels, r.c, rho, a);
+  r.B = effectiveness(r.c, r.point.lambda0);
+  double previous = std::numeric_limits<double>::infinity();
   for (r.iterations = 0; r.iterations < 30; ++r.iterations) {
-    r.point = CalcQuasiSteadyHover(model, r.channels, r.c, rho, a);
     r.u = r.point.u;
     const Eigen::Vector4d e = target - r.u;
     r.residual = e.norm();
@@ -165,7 +186,8 @@ TrimResult CalcHoverTrim(const SimulationModel& model, double rho, double a) {
       r.converged = true;
       break;
     }
-    r.B = effectiveness(r.c);
+    if (r.residual > 0.5 * previous) r.B = effectiveness(r.c, r.point.lambda0);
+    previous = r.residual;
     const Eigen::MatrixXd WBt = w.asDiagonal() * r.B.transpose();
     const Eigen::Matrix4d BWBt = r.B * WBt;
     Eigen::VectorXd step = WBt * BWBt.ldlt().solve(e);
@@ -182,8 +204,9 @@ TrimResult CalcHoverTrim(const SimulationModel& model, double rho, double a) {
       break;
     }
     r.c += scale * step;
+    r.point = CalcQuasiSteadyHover(model, r.channels, r.c, rho, a, r.point.lambda0);
   }
-  r.B = effectiveness(r.c);
+  r.B = effectiveness(r.c, r.point.lambda0);
   if (r.converged) {
     r.message = fmt::format("hover trim converged in {} iterations (residual {:.2e})",
                             r.iterations, r.residual);

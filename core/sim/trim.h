@@ -7,7 +7,8 @@
 // The map u(c) is evaluated quasi-statically: vehicle at rest in still air out of ground effect,
 // each rotor's inflow at its steady state (Pitt–Peters steady solution, coupled through the
 // interference pairs), loads averaged over azimuth. Then
-//   trim:   Newton iterations c ← c + P (u_target − u(c)), P = W Bᵀ (B W Bᵀ)⁻¹, u_target = [m g, 0, 0, 0]
+//   trim:   chord-Newton iterations c ← c + P (u_target − u(c)), P = W Bᵀ (B W Bᵀ)⁻¹, u_target = [m g, 0, 0, 0]
+//           (B refreshed only when an iteration does not halve the residual)
 //   B:      ∂u/∂c by central differences at the trim,
 // the weighted pseudo-inverse of the mixer (core/gnc/mixer.h) with W = diag(range_i²).
 // Generic over the vehicle: coaxial helicopters trim differential collective for yaw and cyclic
@@ -40,10 +41,13 @@ struct QuasiSteadyPoint {
   std::vector<double> power;                    // per rotor shaft power, W
 };
 
-// u(c) at hover (density rho, speed of sound a); lambda0_guess may be empty.
+// u(c) at hover (density rho, speed of sound a). The coupled steady inflows are solved by a
+// secant iteration per rotor to |λ_steady − λ| < 1e-11, started from lambda0_guess (one value per rotor, e.g.
+// a nearby point's solution) or from λ = 0.05 when it is empty.
 QuasiSteadyPoint CalcQuasiSteadyHover(const SimulationModel& model,
                                       const std::vector<ControlChannel>& channels,
-                                      const Eigen::VectorXd& c, double rho, double a);
+                                      const Eigen::VectorXd& c, double rho, double a,
+                                      const std::vector<double>& lambda0_guess = {});
 
 struct TrimResult {
   bool converged = false;
