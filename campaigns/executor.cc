@@ -1,16 +1,20 @@
-// The local executor: W worker processes, posix_spawn, process groups, timeouts.
+// The local executor: W worker processes (fork or posix_spawn), process groups, timeouts.
 #include "campaigns/executor.h"
 
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
 #include <spawn.h>
+#include <poll.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <fmt/core.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <chrono>
 #include <cstring>
 #include <fstream>
@@ -70,12 +74,17 @@ class LocalExecutor final : public Executor {
   int slots() const override { return options_.workers; }
 
   void Drive(RunQueue& queue) override {
-    // SIGCHLD is blocked and waited for with sigtimedwait; SIGINT/SIGTERM keep their handlers
-    // and interrupt the wait.
+    // SIGCHLD is blocked and waited for with sigtimedwait (pool: unblocked only inside ppoll, with
+    // a no-op handler so that it interrupts the wait); SIGINT/SIGTERM keep their handlers and
+    // interrupt the wait.
     sigset_t chld, previous;
     sigemptyset(&chld);
     sigaddset(&chld, SIGCHLD);
     sigprocmask(SIG_BLOCK, &chld, &previous);
+    struct sigaction on_child {}, previous_action {};
+    on_child.sa_handler = [](int) {};
+    sigemptyset(&on_child.sa_mask);
+    if (pool()) sigaction(SIGCHLD, &on_child, &previous_action);
     bool killed_all = false;
     for (;;) {
       const double now = Seconds();
@@ -98,7 +107,7 @@ class LocalExecutor final : public Executor {
           Spawn(queue, *task);
         }
       }
-      if (Reap(queue) > 0) continue;  // a slot is free: fill it before waiting
+      if (Collect(queue) + Reap(queue) > 0) continue;  // a slot is free: fill it before waiting
       if (running_.empty() && (stop != StopLevel::kNone || queue.Drained())) break;
       // Wait for a child, the nearest deadline, a signal, or the next tick.
       const double before = Seconds();
@@ -106,7 +115,9 @@ class LocalExecutor final : public Executor {
       for (auto& [pid, slot] : running_) {
         if (!slot.timed_out && !slot.stopped) wait = std::min(wait, slot.deadline - before);
       }
-      if (wait > 0 && !running_.empty()) {
+      if (pool()) {
+        WaitPool(std::max(running_.empty() ? 0.02 : wait, 0.0), previous);
+      } else if (wait > 0 && !running_.empty()) {
         timespec ts;
         ts.tv_sec = static_cast<time_t>(wait);
         ts.tv_nsec = static_cast<long>((wait - static_cast<double>(ts.tv_sec)) * 1e9);
@@ -126,10 +137,27 @@ class LocalExecutor final : public Executor {
         }
       }
     }
+    ShutDownPool();
+    if (pool()) sigaction(SIGCHLD, &previous_action, nullptr);
     sigprocmask(SIG_SETMASK, &previous, nullptr);
   }
 
  private:
+  // Pool messages on a worker's SOCK_SEQPACKET socket (one message per datagram).
+  struct TaskMessage {
+    std::int64_t run_id;
+    std::int32_t attempt;
+  };
+  struct ResultMessage {
+    std::int64_t run_id;
+    std::int32_t exit_code;
+    std::int32_t retiring;  // the worker exits after this run (kPoolWorkerRuns done)
+  };
+  // Runs one pool worker does before it makes way for a fresh one: bounds what a slow leak or
+  // heap fragmentation can accumulate (Python's maxtasksperchild, Basilisk's worker pool).
+  static constexpr int kPoolWorkerRuns = 256;
+
+  bool pool() const { return options_.run_in_child && options_.reuse_children; }
   struct Slot {
     RunTask task;
     double start = 0, deadline = 0;
@@ -139,6 +167,14 @@ class LocalExecutor final : public Executor {
   };
 
   void Spawn(RunQueue& queue, const RunTask& task) {
+    if (pool()) {
+      StartInPool(queue, task);
+      return;
+    }
+    if (options_.run_in_child) {
+      Fork(queue, task);
+      return;
+    }
     const std::vector<std::string> argv_strings = options_.command.Argv(task);
     std::vector<char*> argv;
     for (const auto& a : argv_strings) argv.push_back(const_cast<char*>(a.c_str()));
@@ -167,14 +203,198 @@ class LocalExecutor final : public Executor {
     posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0) {
-      RunReport report;
-      report.task = task;
-      report.failure = FailureKind::kInfrastructure;
-      report.reason = fmt::format("cannot start the worker {}: {}", argv_strings[0], std::strerror(rc));
-      report.worker = host_;
-      queue.Finished(report);
+      FailToStart(queue, task, fmt::format("cannot start the worker {}: {}", argv_strings[0], std::strerror(rc)));
       return;
     }
+    Track(queue, task, pid, start, log);
+  }
+
+  // A forked child's set-up, as a spawned worker's: own process group, dies with its parent,
+  // default signal handling, stdin on /dev/null. Exits if the parent is already gone.
+  static void ChildSetUp(pid_t parent) {
+    ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(kWorkerOrphaned);
+    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGCHLD}) ::signal(s, SIG_DFL);
+    sigset_t empty;
+    sigemptyset(&empty);
+    ::sigprocmask(SIG_SETMASK, &empty, nullptr);
+    const int in = ::open("/dev/null", O_RDONLY);
+    if (in < 0) ::_exit(kWorkerInfrastructure);
+    ::dup2(in, 0);
+    if (in > 0) ::close(in);
+  }
+
+  // stdout and stderr onto the run's log (appended, as a spawned worker's).
+  static bool RedirectOutput(const fs::path& log) {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (out < 0) return false;
+    ::dup2(out, 1);
+    ::dup2(out, 2);
+    if (out > 2) ::close(out);
+    return true;
+  }
+
+  // run_in_child(task), an exception turned into a message and an infrastructure exit code.
+  int RunInChild(const RunTask& task) const {
+    int code = kWorkerInfrastructure;
+    try {
+      code = options_.run_in_child(task);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "worker: run %lld: %s\n", static_cast<long long>(task.run_id), e.what());
+    } catch (...) {
+      std::fprintf(stderr, "worker: run %lld: unknown exception\n", static_cast<long long>(task.run_id));
+    }
+    std::fflush(stdout);
+    std::fflush(stderr);
+    return code;
+  }
+
+  fs::path LogPath(std::int64_t run_id) const {
+    return options_.command.out_dir / "logs" / LogFileName(run_id);
+  }
+
+  // The child of Fork(): one run, then _exit.
+  [[noreturn]] void ChildMain(const RunTask& task, const fs::path& log, pid_t parent) {
+    ChildSetUp(parent);
+    if (!RedirectOutput(log)) ::_exit(kWorkerInfrastructure);
+    ::_exit(RunInChild(task));
+  }
+
+  // The child of a pool worker: runs the tasks that arrive on `fd` in turn until end of file.
+  [[noreturn]] void PoolWorkerMain(int fd, pid_t parent) {
+    ChildSetUp(parent);
+    for (const auto& [pid, other] : pool_fds_) ::close(other);  // the other workers' sockets
+    for (int done = 1;; ++done) {
+      TaskMessage m{};
+      if (::recv(fd, &m, sizeof m, 0) != static_cast<ssize_t>(sizeof m)) ::_exit(0);
+      const RunTask task{m.run_id, m.attempt};
+      const int code = RedirectOutput(LogPath(task.run_id)) ? RunInChild(task) : kWorkerInfrastructure;
+      const ResultMessage r{m.run_id, code, done >= kPoolWorkerRuns ? 1 : 0};
+      if (::send(fd, &r, sizeof r, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof r) || r.retiring) ::_exit(0);
+    }
+  }
+
+  // Hands `task` to an idle pool worker, forking a new one when none is idle.
+  void StartInPool(RunQueue& queue, const RunTask& task) {
+    const double start = Seconds();
+    for (int tries = 0; tries < 2; ++tries) {
+      pid_t pid = -1;
+      if (!idle_.empty()) {
+        pid = idle_.back();
+        idle_.pop_back();
+      } else {
+        int sv[2];
+        if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) {
+          FailToStart(queue, task, fmt::format("cannot create a worker socket: {}", std::strerror(errno)));
+          return;
+        }
+        std::fflush(stdout);
+        std::fflush(stderr);
+        const pid_t parent = ::getpid();
+        pid = ::fork();
+        if (pid == 0) {
+          ::close(sv[0]);
+          PoolWorkerMain(sv[1], parent);
+        }
+        ::close(sv[1]);
+        if (pid < 0) {
+          ::close(sv[0]);
+          FailToStart(queue, task, fmt::format("cannot fork a worker: {}", std::strerror(errno)));
+          return;
+        }
+        ::setpgid(pid, pid);
+        pool_fds_[pid] = sv[0];
+      }
+      const TaskMessage m{task.run_id, static_cast<std::int32_t>(task.attempt)};
+      if (::send(pool_fds_[pid], &m, sizeof m, MSG_NOSIGNAL) == static_cast<ssize_t>(sizeof m)) {
+        Track(queue, task, pid, start, LogPath(task.run_id));
+        return;
+      }
+      ::kill(pid, SIGKILL);  // a worker that cannot take work: Reap collects it
+      ::close(pool_fds_[pid]);
+      pool_fds_.erase(pid);
+    }
+    FailToStart(queue, task, "no pool worker could take the run");
+  }
+
+  // Results that pool workers have sent (a result arrives before its worker can be reaped).
+  int Collect(RunQueue& queue) {
+    if (!pool()) return 0;
+    int collected = 0;
+    for (auto it = running_.begin(); it != running_.end();) {
+      const pid_t pid = it->first;
+      ResultMessage r{};
+      const auto fd = pool_fds_.find(pid);
+      if (fd == pool_fds_.end() ||
+          ::recv(fd->second, &r, sizeof r, MSG_DONTWAIT) != static_cast<ssize_t>(sizeof r) ||
+          r.run_id != it->second.task.run_id) {
+        ++it;
+        continue;
+      }
+      const Slot slot = it->second;
+      it = running_.erase(it);
+      if (r.retiring) {
+        ::close(fd->second);  // it exits by itself; Reap collects it
+        pool_fds_.erase(fd);
+      } else {
+        idle_.push_back(pid);
+      }
+      RunReport report = ClassifyWorkerExit(slot.task, W_EXITCODE(r.exit_code, 0), false, false,
+                                            Seconds() - slot.start, slot.log);
+      report.worker = fmt::format("{}:{}", host_, pid);
+      queue.Finished(report);
+      ++collected;
+    }
+    return collected;
+  }
+
+  // Waits up to `wait` s for a pool result, a child's end or a signal.
+  void WaitPool(double wait, const sigset_t& unblocked) {
+    std::vector<pollfd> fds;
+    for (const auto& [pid, slot] : running_) {
+      const auto fd = pool_fds_.find(pid);
+      if (fd != pool_fds_.end()) fds.push_back({fd->second, POLLIN, 0});
+    }
+    timespec ts;
+    ts.tv_sec = static_cast<time_t>(wait);
+    ts.tv_nsec = static_cast<long>((wait - static_cast<double>(ts.tv_sec)) * 1e9);
+    sigset_t mask = unblocked;
+    sigdelset(&mask, SIGCHLD);
+    (void)::ppoll(fds.data(), fds.size(), &ts, &mask);
+  }
+
+  // Idle pool workers: end of file on their sockets, then reaped.
+  void ShutDownPool() {
+    for (const auto& [pid, fd] : pool_fds_) {
+      ::close(fd);
+      ::kill(-pid, SIGKILL);
+      int status = 0;
+      ::waitpid(pid, &status, 0);
+    }
+    pool_fds_.clear();
+    idle_.clear();
+  }
+
+  void Fork(RunQueue& queue, const RunTask& task) {
+    const fs::path log = LogPath(task.run_id);
+    std::fflush(stdout);  // nothing buffered may be written twice
+    std::fflush(stderr);
+    const pid_t parent = ::getpid();
+    const double start = Seconds();
+    const pid_t pid = ::fork();
+    if (pid == 0) ChildMain(task, log, parent);
+    if (pid < 0) {
+      FailToStart(queue, task, fmt::format("cannot fork a worker: {}", std::strerror(errno)));
+      return;
+    }
+    ::setpgid(pid, pid);  // also here, so a timeout kill of the group cannot race the child's own
+    Track(queue, task, pid, start, log);
+  }
+
+  void Track(RunQueue& queue, const RunTask& task, pid_t pid, double start, const fs::path& log) {
     Slot slot;
     slot.task = task;
     slot.start = start;
@@ -184,6 +404,15 @@ class LocalExecutor final : public Executor {
     queue.Started(task, fmt::format("{}:{}", host_, pid));
   }
 
+  void FailToStart(RunQueue& queue, const RunTask& task, const std::string& reason) {
+    RunReport report;
+    report.task = task;
+    report.failure = FailureKind::kInfrastructure;
+    report.reason = reason;
+    report.worker = host_;
+    queue.Finished(report);
+  }
+
   int Reap(RunQueue& queue) {
     int reaped = 0;
     for (;;) {
@@ -191,10 +420,20 @@ class LocalExecutor final : public Executor {
       const pid_t pid = ::waitpid(-1, &status, WNOHANG);
       if (pid <= 0) return reaped;
       ++reaped;
+      if (pool()) {
+        reaped += Collect(queue);  // a result it sent before it ended
+        std::erase(idle_, pid);
+        if (auto fd = pool_fds_.find(pid); fd != pool_fds_.end()) {
+          ::close(fd->second);
+          pool_fds_.erase(fd);
+        }
+      }
       auto it = running_.find(pid);
       if (it == running_.end()) continue;
       const Slot slot = it->second;
       running_.erase(it);
+      // A pool worker ends normally only between runs: an exit during a run is a crash.
+      if (pool() && WIFEXITED(status) && WEXITSTATUS(status) == kWorkerResult) status = W_EXITCODE(255, 0);
       RunReport report = ClassifyWorkerExit(slot.task, status, slot.timed_out, slot.stopped,
                                             Seconds() - slot.start, slot.log);
       report.worker = fmt::format("{}:{}", host_, pid);
@@ -211,7 +450,9 @@ class LocalExecutor final : public Executor {
   std::string host_;
   std::vector<std::string> env_strings_;
   std::vector<char*> env_;
-  std::map<pid_t, Slot> running_;
+  std::map<pid_t, Slot> running_;  // busy processes
+  std::map<pid_t, int> pool_fds_;  // pool workers (busy or idle) and their sockets
+  std::vector<pid_t> idle_;        // pool workers waiting for a run
   double last_tick_ = 0;
 };
 

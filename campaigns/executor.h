@@ -5,7 +5,9 @@
 // command (`rotorsweep worker OUT RUN_ID --attempt K`, the same for every backend, so every backend
 // produces identical files) and reports every attempt back, with its failure classified.
 //
-//   local  (LocalExecutor, here)  W child processes via posix_spawn, no shell; each in its own
+//   local  (LocalExecutor, here)  W child processes — a pool forked from the supervisor, one
+//          forked per run, or the worker command via posix_spawn per run (LocalExecutorOptions::
+//          run_in_child, reuse_children; `--launch pool|fork|spawn`), no shell; each in its own
 //          process group, so a timeout kills the whole group, and Ctrl-C on the terminal reaches
 //          only the supervisor; the worker sets PR_SET_PDEATHSIG(SIGKILL) and checks its parent
 //          (ROTORSWEEP_SUPERVISOR_PID), so it dies with the supervisor.
@@ -22,6 +24,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -104,6 +107,19 @@ struct LocalExecutorOptions {
   WorkerCommand command;
   int workers = 1;           // >= 1
   double timeout = 600;      // s per attempt
+  // How an attempt's process starts. Set: it is fork()ed from this (single-threaded) process and
+  // calls run_in_child(task) — WorkerRun on the campaign already in memory — then _exit()s with
+  // its WorkerExit code; the child is in its own process group, dies with its parent
+  // (PR_SET_PDEATHSIG), has stdin on /dev/null and stdout + stderr on the run's log, exactly as a
+  // spawned worker. It skips the exec, the dynamic loading and the campaign parse that dominate a
+  // short run (docs/performance.md, "Campaign runner"). Empty: the worker command is posix_spawn'ed
+  // (no shell) — what MPI ranks use, where fork() is unsafe.
+  std::function<int(const RunTask&)> run_in_child;
+  // With run_in_child: keep each forked process and hand it further runs (a pool of W workers,
+  // tasks and results over a socket). A run's crash, abort or timeout still ends only that
+  // process and that run (the pool forks a replacement); a run no longer starts in a fresh
+  // address space, which is what removes the page faults of a new process from every run.
+  bool reuse_children = false;
 };
 
 /// W worker processes kept busy (see above). Throws std::invalid_argument for workers < 1.

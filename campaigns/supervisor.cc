@@ -247,6 +247,15 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const dispersions::RunPla
     local.command.out_dir = frozen.dir;
     local.workers = static_cast<int>(std::min<std::int64_t>(totals.workers, totals.to_run));
     local.timeout = timeout;
+    if (options.backend == "local" && options.launch != "spawn") {
+      local.reuse_children = options.launch == "pool";
+      local.run_in_child = [&frozen, &plan](const RunTask& task) {
+        return WorkerRun(frozen, plan, task.run_id, task.attempt);
+      };
+      std::vector<std::int64_t> ids;
+      for (const auto& t : to_run) ids.push_back(t.run_id);
+      WarmUpForkedRuns(frozen, plan, ids);
+    }
     std::unique_ptr<Executor> executor =
         options.backend == "local" ? MakeLocalExecutor(local) : options.make_executor(local);
     executor->Drive(queue);

@@ -28,6 +28,10 @@ struct SuperviseOptions {
   // it gets the same worker command, worker count and per-run timeout as the local executor.
   std::function<std::unique_ptr<Executor>(const LocalExecutorOptions&)> make_executor;
   std::string executable;        // "" = this executable
+  // Local backend: "pool" (W workers forked from the supervisor, the campaign already loaded, each
+  // doing runs in turn), "fork" (each attempt forked from the supervisor) or "spawn" (each attempt
+  // a fresh `rotorsweep worker` process). Same files every way (executor.h, LocalExecutorOptions).
+  std::string launch = "pool";
   bool resumed = false;
   int progress = -1;             // 1 live line (TTY), 0 plain lines, -1 decide by isatty(stderr)
   double plain_interval = 5.0;   // s between plain progress lines

@@ -101,11 +101,12 @@ nlohmann::json RunScenario(const FrozenCampaign& frozen, const dispersions::RunP
 RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
                      const RunRequest& request) {
   RunResult result;
-  if (FaultRequested("crash", request.run_id, request.attempt)) {
+  const bool inject = request.fault_injection;
+  if (inject && FaultRequested("crash", request.run_id, request.attempt)) {
     std::signal(SIGSEGV, SIG_DFL);
     std::raise(SIGSEGV);
   }
-  if (FaultRequested("hang", request.run_id, request.attempt)) {
+  if (inject && FaultRequested("hang", request.run_id, request.attempt)) {
     for (;;) ::pause();
   }
   // The run's scenario and model: a failure here is deterministic (never retried).
@@ -124,7 +125,7 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& p
     return result;
   }
   sim::SimStatus status = simulator->Run();
-  if (FaultRequested("diverge", request.run_id, request.attempt)) {
+  if (inject && FaultRequested("diverge", request.run_id, request.attempt)) {
     status.outcome = sim::SimOutcome::kDiverged;
     status.component = "fault_injection";
     status.message = "diverged on request (ROTORSWEEP_FAULT_INJECT)";
@@ -187,6 +188,20 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& p
   return result;
 }
 
+void WarmUpForkedRuns(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
+                      const std::vector<std::int64_t>& run_ids) {
+  if (run_ids.empty()) return;
+  RunRequest request;
+  request.run_id = run_ids.front();
+  request.attempt = 0;
+  request.sets = {"/simulation/final_time=0.001"};
+  request.fault_injection = false;
+  request.out_file = output::TemporaryRunFilePath(frozen.dir / "runs" / "warm_up.h5", ::getpid());
+  (void)ExecuteRun(frozen, plan, request);
+  std::error_code ec;
+  std::filesystem::remove(request.out_file, ec);
+}
+
 int WorkerMain(const std::filesystem::path& out_dir, std::int64_t run_id, int attempt) {
   // Die with the supervisor; if it is already gone, do nothing.
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
@@ -202,6 +217,11 @@ int WorkerMain(const std::filesystem::path& out_dir, std::int64_t run_id, int at
     fmt::print(stderr, "worker: {}\n", e.what());
     return kWorkerBadCampaign;
   }
+  return WorkerRun(frozen, plan, run_id, attempt);
+}
+
+int WorkerRun(const FrozenCampaign& frozen, const dispersions::RunPlan& plan, std::int64_t run_id,
+              int attempt) {
   RunRequest request;
   request.run_id = run_id;
   request.attempt = attempt;

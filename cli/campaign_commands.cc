@@ -101,6 +101,7 @@ int Supervise(const campaigns::FrozenCampaign& frozen, const dispersions::RunPla
   }
   if (so.backend == "mpi") so.make_executor = campaigns::MpiExecutorFactory();
   so.resumed = resumed;
+  so.launch = options.launch;
   so.progress = options.progress == "live" ? 1 : options.progress == "plain" ? 0 : -1;
   const campaigns::CampaignTotals t = campaigns::Supervise(frozen, plan, so);
   const std::string dir = frozen.dir.string();

@@ -111,6 +111,12 @@ void AddCampaignCommands(CLI::App& app, CampaignOptions& c, std::function<void()
     sub->add_option("--progress", c.progress, "Progress display: auto (live line on a terminal), "
                                               "live, plain")
         ->check(CLI::IsMember({"auto", "live", "plain"}));
+    sub->add_option("--launch", c.launch,
+                    "Local backend: pool (default: W worker processes forked from the supervisor, "
+                    "each doing runs in turn; a crash or timeout ends only its run), fork (a process "
+                    "forked per run), spawn (a fresh `rotorsweep worker` process per run); "
+                    "identical files")
+        ->check(CLI::IsMember({"fork", "pool", "spawn"}));
   };
   auto* sample = app.add_subcommand("sample", "Print or write a campaign's run table; runs nothing");
   sample->add_option("campaign", c.files, "Campaign JSON files, merged in order")->required();

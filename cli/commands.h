@@ -58,6 +58,7 @@ struct CampaignOptions {
   long long run_id = -1;           // rerun, worker
   int attempt = 1;                 // worker
   std::string progress = "auto";   // auto | live | plain
+  std::string launch = "pool";     // pool | fork | spawn (local backend: campaigns::SuperviseOptions)
 };
 
 int Sample(const CampaignOptions& options);

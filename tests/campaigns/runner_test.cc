@@ -51,6 +51,13 @@ TEST_CASE("Results are identical for 1 and 2 workers, and rerun reproduces a run
   const auto files1 = RunFiles(dir / "w1");
   CHECK(files1.size() == 6);
   CHECK(files1 == RunFiles(dir / "w2"));
+  // Every way of starting a run's process gives the same bytes (the default is a pool).
+  for (const char* launch : {"fork", "spawn"}) {
+    const fs::path out = dir / (std::string("launch_") + launch);
+    REQUIRE(Cli({"run", campaign.string(), "--out", out.string(), "--workers", "2", "--launch", launch},
+                dir.path).code == 0);
+    CHECK(RunFiles(out) == files1);
+  }
   // A run records the campaign hash, its cell, seed and the inputs that reached the model.
   const output::RunFileData data = output::ReadRunFile(dir / "w2" / "runs" / "000004.h5");
   CHECK(data.attributes.campaign_hash == HashOf(dir / "w2"));
@@ -84,7 +91,7 @@ TEST_CASE("Results are identical for 1 and 2 workers, and rerun reproduces a run
 
 TEST_CASE("kill -9 of random workers: the runs are retried and equal an undisturbed campaign's") {
   TempDir dir("killworkers");
-  nlohmann::json j = TinyCampaign(8, 5.0);
+  nlohmann::json j = TinyCampaign(8, 60.0);  // runs of ~0.4 s: long enough to be killed mid-run
   j["execution"]["retries"] = 4;
   const fs::path campaign = WriteJson(dir / "c.json", j);
   const auto reference = Reference(dir, campaign, "ref");
@@ -164,14 +171,17 @@ TEST_CASE("kill -9 of the supervisor, then resume: no completed run redone, no h
 }
 
 TEST_CASE("A hanging run times out, a crash is retried, a divergence is numerical and not retried") {
-  TempDir dir("faults");
+  // Each way of starting runs: a pool worker that crashes or hangs takes only its own run down.
+  const std::string launch = GENERATE("pool", "fork", "spawn");
+  INFO("--launch " << launch);
+  TempDir dir("faults_" + launch);
   nlohmann::json j = TinyCampaign(6);
   j["execution"]["timeout"] = "4 s";
   j["execution"]["retries"] = 1;
   const fs::path campaign = WriteJson(dir / "c.json", j);
   const fs::path out = dir / "out";
-  const Result r = Cli({"run", campaign.string(), "--out", out.string(), "--workers", "2"}, dir.path,
-                       {"ROTORSWEEP_FAULT_INJECT=hang:1,crash:2,crash_once:3,diverge:4"});
+  const Result r = Cli({"run", campaign.string(), "--out", out.string(), "--workers", "2", "--launch", launch},
+                       dir.path, {"ROTORSWEEP_FAULT_INJECT=hang:1,crash:2,crash_once:3,diverge:4"});
   CHECK(r.code == 3);
   const auto journal = Journal(out);
   auto failures = [&](long run, const std::string& kind) {
