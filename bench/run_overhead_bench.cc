@@ -68,7 +68,7 @@ std::vector<double> RunPhases(const campaigns::FrozenCampaign& frozen, const dis
   identity.campaign_hash = frozen.hash;
   identity.run_id = id;
   output::RunFileContent content = sim::MakeRunFileContent(simulator, status, scenario.dump(), identity);
-  content.log = nullptr;  // the near-zero campaign keeps no time series
+  content.timeseries = false;  // the near-zero campaign keeps no time series
   const auto t5 = Clock::now();
   output::RunFileWriter().Write(scratch / "fsync.h5", content);
   const auto t6 = Clock::now();

@@ -166,16 +166,9 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& p
     content.attributes.extra_strings["rerun_of"] = fmt::format("{}:{}", frozen.hash, request.run_id);
     content.attributes.extra_strings["rerun_sets"] = sets;
   }
-  const output::Logger& log = simulator->logger();
-  if (!KeepTimeSeries(frozen.campaign.value("outputs", nlohmann::json::object()), request.run_id,
-                      result.status)) {
-    content.log = nullptr;
-    for (std::size_t w = 0; w < log.warning_kinds().size(); ++w) {
-      const int id = static_cast<int>(w);
-      content.warnings.push_back({log.warning_kinds()[w], log.warning_count(id),
-                                  log.warning_first_time(id), log.warning_last_time(id)});
-    }
-  }
+  // Without the time series the file still has the events and warning counters.
+  content.timeseries = KeepTimeSeries(frozen.campaign.value("outputs", nlohmann::json::object()),
+                                      request.run_id, result.status);
   try {
     errno = 0;
     output::RunFileWriter().Write(request.out_file, content);

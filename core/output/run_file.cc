@@ -321,18 +321,19 @@ void WriteContent(hid_t file, const RunFileContent& c, const RunFileWriterOption
 
   const Logger* log = c.log;
   {
+    const Logger* series = c.timeseries ? log : nullptr;
     Handle g = MakeGroup(file, "timeseries");
-    const std::int64_t rows = log ? log->rows() : 0;
-    Handle t = WriteArray(g.get(), "time", log ? log->time() : nullptr, rows, 1, options);
+    const std::int64_t rows = series ? series->rows() : 0;
+    Handle t = WriteArray(g.get(), "time", series ? series->time() : nullptr, rows, 1, options);
     WriteAttr(t.get(), "unit", std::string("s"));
     WriteAttr(t.get(), "frame", std::string());
     WriteAttr(t.get(), "description", std::string("simulation time of each logged row"));
-    WriteAttrI64(g.get(), "capacity_rows", log ? log->capacity_rows() : 0);
-    WriteAttrI64(g.get(), "dropped_rows", log ? log->dropped_rows() : 0);
-    if (log) {
-      for (std::size_t k = 0; k < log->selected().size(); ++k) {
-        const SignalSpec& s = log->table().spec(log->selected()[k]);
-        Handle d = WriteArray(g.get(), s.name, log->series(k), rows, s.size, options);
+    WriteAttrI64(g.get(), "capacity_rows", series ? series->capacity_rows() : 0);
+    WriteAttrI64(g.get(), "dropped_rows", series ? series->dropped_rows() : 0);
+    if (series) {
+      for (std::size_t k = 0; k < series->selected().size(); ++k) {
+        const SignalSpec& s = series->table().spec(series->selected()[k]);
+        Handle d = WriteArray(g.get(), s.name, series->series(k), rows, s.size, options);
         WriteAttr(d.get(), "unit", s.unit);
         WriteAttr(d.get(), "frame", s.frame);
         WriteAttr(d.get(), "description", s.description);

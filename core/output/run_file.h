@@ -102,7 +102,8 @@ struct RunFileContent {
   std::string scenario_json;
   std::vector<InputValue> inputs;
   std::vector<SummaryMetric> summary;
-  const Logger* log = nullptr;
+  const Logger* log = nullptr;           // events and warning counters, and the time series
+  bool timeseries = true;                // false: /timeseries stays empty (events are kept)
   std::vector<WarningCounter> warnings;  // written after the logger's (names must not clash)
 };
 

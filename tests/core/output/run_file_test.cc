@@ -177,6 +177,23 @@ TEST_CASE("Run file: a run without a logger or with zero rows writes empty, read
   CHECK_FALSE(b.attributes.tool_version.empty());  // defaulted to this build's version
 }
 
+TEST_CASE("Run file: without the time series the events and the logger's warnings are still written") {
+  // A campaign's `outputs.timeseries: none` must not lose the touchdown or fault events.
+  const fs::path dir = FreshDir("no_series");
+  Fixture f;
+  f.content.timeseries = false;
+  RunFileWriter().Write(dir / "a.h5", f.content);
+  const RunFileData d = ReadRunFile(dir / "a.h5", {.time = true});
+  CHECK(d.time.empty());
+  CHECK(d.signal_names.empty());
+  REQUIRE(d.events.size() == 2);
+  CHECK(d.events[1].kind == "touchdown");
+  CHECK(d.events[1].time == 0.42);
+  REQUIRE(d.warnings.size() == 3);
+  CHECK(d.warnings.at("inflow_not_converged").count == 2);
+  CHECK(d.warnings.at("contact.penetration").count == 2);
+}
+
 TEST_CASE("Run file: dropped rows beyond logger capacity are recorded in the file") {
   const fs::path dir = FreshDir("dropped");
   Fixture f(130);  // capacity is 100
