@@ -28,6 +28,11 @@ constexpr const char* kReservedRoot[] = {"format_version", "tool_version", "git_
                                          "status",         "reason",       "sim_time",
                                          "wall_time"};
 
+// Closes of HDF5 objects that failed on this thread. A dataset's chunks reach the file only when
+// it is closed, so a failed write (disk full) may surface nowhere but in a close that a Handle's
+// destructor does; RunFileWriter::Write refuses the file when this count moved.
+thread_local std::int64_t t_failed_closes = 0;
+
 // Owns one HDF5 identifier and closes it with the matching H5?close.
 class Handle {
  public:
@@ -58,7 +63,7 @@ class Handle {
 
  private:
   void Reset() {
-    if (id_ >= 0) closer_(id_);
+    if (id_ >= 0 && closer_(id_) < 0) ++t_failed_closes;
     id_ = -1;
   }
   hid_t id_ = -1;
@@ -563,11 +568,17 @@ void RunFileWriter::Write(const fs::path& final_path, const RunFileContent& cont
   const fs::path tmp = TemporaryRunFilePath(final_path, static_cast<long>(::getpid()));
   try {
     {
+      const std::int64_t failed_closes = t_failed_closes;
+      errno = 0;  // a failed write's errno (ENOSPC) then names the cause in the message
       Handle fapl = MakeFileAccess();
       Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
       Check(file.get(), "creating", tmp.string());
       WriteContent(file.get(), content, options_);
-      if (!file.Close()) FailIo("run file: closing '" + tmp.string() + "' failed");
+      if (!file.Close() || t_failed_closes != failed_closes) {
+        const int err = errno;
+        FailIo("run file: writing '" + tmp.string() + "' failed" +
+               (err != 0 ? std::string(": ") + std::strerror(err) : std::string()));
+      }
     }
     if (options_.fsync) FsyncPath(tmp, false);
     std::error_code ec;

@@ -3,6 +3,7 @@
 #include "core/output/run_file.h"
 
 #include <hdf5.h>
+#include <dlfcn.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,6 +16,22 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+
+// Fault injection for the run-file writer's test: this executable's pwrite() interposes libc's for
+// libhdf5 (the sec2 driver writes with pwrite), counts the writes and fails the g_pwrite_fail-th.
+namespace {
+std::atomic<int> g_pwrite_count{0};
+std::atomic<int> g_pwrite_fail{-1};
+}  // namespace
+extern "C" ssize_t pwrite(int fd, const void* buf, size_t count, off_t offset) {
+  using Real = ssize_t (*)(int, const void*, size_t, off_t);
+  static const Real real = reinterpret_cast<Real>(dlsym(RTLD_NEXT, "pwrite"));
+  if (g_pwrite_count.fetch_add(1) == g_pwrite_fail.load()) {
+    errno = ENOSPC;
+    return -1;
+  }
+  return real(fd, buf, count, offset);
+}
 
 namespace rotorsweep::output {
 namespace {
@@ -231,6 +248,32 @@ TEST_CASE("Run file: a failed write throws and leaves no temporary file behind")
   for (const auto& e : fs::directory_iterator(dir)) CHECK_FALSE(IsTemporaryRunFile(e.path()));
   // A folder that does not exist.
   CHECK_THROWS_AS(RunFileWriter().Write(dir / "nope" / "a.h5", f.content), std::runtime_error);
+}
+
+TEST_CASE("Run file: any one failed write (disk full) is an error, never a final file with missing data") {
+  // A disk that fills and frees space again mid-write makes one write fail and later ones succeed.
+  // HDF5 reports a failed chunk flush only from the dataset's close, so the writer must check
+  // every close. The pwrite() above fails exactly the n-th write of a Write with ENOSPC.
+  const fs::path dir = FreshDir("one_failed_write");
+  Fixture f;
+  g_pwrite_count = 0;
+  g_pwrite_fail = -1;
+  RunFileWriter().Write(dir / "reference.h5", f.content);
+  const int writes = g_pwrite_count.load();
+  REQUIRE(writes >= 3);  // the interposed pwrite() does see HDF5's writes
+  std::ifstream in(dir / "reference.h5", std::ios::binary);
+  const std::string reference((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (int n = 0; n < writes; ++n) {
+    INFO("write " << n << " of " << writes << " fails");
+    const fs::path path = dir / ("fail_" + std::to_string(n) + ".h5");
+    g_pwrite_count = 0;
+    g_pwrite_fail = n;
+    CHECK_THROWS_WITH(RunFileWriter().Write(path, f.content), Catch::Contains("No space left"));
+    g_pwrite_fail = -1;
+    CHECK_FALSE(fs::exists(path));
+  }
+  for (const auto& e : fs::directory_iterator(dir)) CHECK_FALSE(IsTemporaryRunFile(e.path()));
+  CHECK(reference.size() > 0);
 }
 
 TEST_CASE("Run file: temporary names are recognised and never probed as a finished run") {
