@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -34,58 +35,70 @@ double Ramp(double start, double target, double rate, double t, double* rate_ff,
 }
 
 // Forward declaration: the vertical moves use the same speed profile as the goto line.
-bool Trapezoid(double L, double V, double A, double t, double* s, double* v, double* a);
+bool SpeedProfile(double L, double V, double A, double t, double* s, double* v, double* a);
 
-// Vertical move from `start` to `target` at `rate` with acceleration `accel` (trapezoidal speed
-// profile); writes the feed-forward vertical speed and whether it has arrived.
+// Vertical move from `start` to `target` at `rate` with peak acceleration `accel` (SpeedProfile);
+// writes the feed-forward vertical speed and whether it has arrived.
 double VerticalProfile(double start, double target, double rate, double accel, double t,
                        double* rate_ff, bool* arrived) {
   const double delta = target - start;
   const double sign = delta >= 0.0 ? 1.0 : -1.0;
   double s = 0.0, v = 0.0, a = 0.0;
-  *arrived = Trapezoid(std::abs(delta), rate, accel, t, &s, &v, &a);
+  *arrived = SpeedProfile(std::abs(delta), rate, accel, t, &s, &v, &a);
   *rate_ff = sign * v;
   return start + sign * s;
 }
 
-// Open-ended descent at `rate` reached with acceleration `accel`: height change and speed.
+// Open-ended descent at `rate`, reached by the same half-sine acceleration ramp of peak `accel`
+// (duration T = π rate / (2 accel)): height and feed-forward speed.
 double DescentProfile(double start, double rate, double accel, double t, double* rate_ff) {
-  const double t_acc = rate / accel;
-  if (t < t_acc) {
-    *rate_ff = -accel * t;
-    return start - 0.5 * accel * t * t;
+  const double T = std::numbers::pi * rate / (2.0 * accel);
+  if (t < T) {
+    const double w = std::numbers::pi / T;
+    *rate_ff = -0.5 * rate * (1.0 - std::cos(w * t));
+    return start - 0.5 * rate * (t - std::sin(w * t) / w);
   }
   *rate_ff = -rate;
-  return start - 0.5 * rate * t_acc - rate * (t - t_acc);
+  return start - 0.5 * rate * T - rate * (t - T);
 }
 
-// Trapezoidal (or triangular) speed profile over a distance L with cruise speed V and
-// acceleration A: distance s, speed v and acceleration a at time t; true once finished.
-bool Trapezoid(double L, double V, double A, double t, double* s, double* v, double* a) {
+// Jerk-limited speed profile over a distance L with cruise speed V and peak acceleration A: the
+// speed ramps as v = V_p (1 − cos(π t / T)) / 2 over T = π V_p / (2 A), so the acceleration rises
+// and falls as a half sine (continuous, peak A, jerk ≤ π A / T) instead of stepping as in a
+// trapezoid — an acceleration step is a step in the attitude command, which excites the
+// vehicle's pitch. Cruise at V_p = V, then the mirror-image ramp down; when L is too short to
+// reach V (L < V T), V_p = sqrt(2 A L / π) and there is no cruise. Total time L / V_p + T.
+// Writes distance s, speed v and acceleration a at time t; true once finished.
+bool SpeedProfile(double L, double V, double A, double t, double* s, double* v, double* a) {
   if (L <= 0.0) {
     *s = 0.0; *v = 0.0; *a = 0.0;
     return true;
   }
-  double t_acc = V / A;
   double v_peak = V;
-  double t_cruise = (L - V * V / A) / V;
-  if (t_cruise < 0.0) {  // triangle: never reaches cruise speed
-    t_acc = std::sqrt(L / A);
-    v_peak = A * t_acc;
+  double T = std::numbers::pi * V / (2.0 * A);
+  double t_cruise = (L - V * T) / V;
+  if (t_cruise < 0.0) {
+    v_peak = std::sqrt(2.0 * A * L / std::numbers::pi);
+    T = std::numbers::pi * v_peak / (2.0 * A);
     t_cruise = 0.0;
   }
-  const double t_total = 2.0 * t_acc + t_cruise;
+  const double w = std::numbers::pi / T;
+  const double t_total = 2.0 * T + t_cruise;
   if (t >= t_total) {
     *s = L; *v = 0.0; *a = 0.0;
     return true;
   }
-  if (t < t_acc) {
-    *s = 0.5 * A * t * t; *v = A * t; *a = A;
-  } else if (t < t_acc + t_cruise) {
-    *s = 0.5 * A * t_acc * t_acc + v_peak * (t - t_acc); *v = v_peak; *a = 0.0;
+  if (t < T) {
+    *s = 0.5 * v_peak * (t - std::sin(w * t) / w);
+    *v = 0.5 * v_peak * (1.0 - std::cos(w * t));
+    *a = 0.5 * v_peak * w * std::sin(w * t);
+  } else if (t < T + t_cruise) {
+    *s = 0.5 * v_peak * T + v_peak * (t - T); *v = v_peak; *a = 0.0;
   } else {
     const double t_left = t_total - t;
-    *s = L - 0.5 * A * t_left * t_left; *v = A * t_left; *a = -A;
+    *s = L - 0.5 * v_peak * (t_left - std::sin(w * t_left) / w);
+    *v = 0.5 * v_peak * (1.0 - std::cos(w * t_left));
+    *a = -0.5 * v_peak * w * std::sin(w * t_left);
   }
   return false;
 }
@@ -258,7 +271,7 @@ bool UpdateSegment(const FlightPlanModel& model, FlightPlanData& data, std::int6
       return Elapsed(tick, data.segment_start_tick, dt, s.duration);
     case SegmentType::kGoto: {
       double dist = 0.0, speed = 0.0, accel = 0.0;
-      const bool line_done = Trapezoid(data.goto_length, s.ground_speed,
+      const bool line_done = SpeedProfile(data.goto_length, s.ground_speed,
                                        model.horizontal_acceleration, t_seg, &dist, &speed, &accel);
       r.p_NE = data.start_p_NE + dist * data.goto_direction;
       r.v_NE = speed * data.goto_direction;

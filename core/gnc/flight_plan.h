@@ -14,16 +14,17 @@
 //   kClimbTo  move to height_agl (up or down) at vertical_rate.
 //   kHover    hold the current reference for duration.
 //   kGoto     fly the straight line from the current reference to (north, east) at ground_speed
-//             with a trapezoidal speed profile (acceleration horizontal_acceleration), moving
+//             with a jerk-limited speed profile (half-sine acceleration ramps of peak
+//             horizontal_acceleration, flight_plan.cc SpeedProfile), moving
 //             the height reference to height_agl at vertical_rate at the same time.
 //   kYawTo    turn to heading at yaw_rate (shortest way).
 //   kDescend  descend at vertical_rate for duration (no altitude target).
 //   kLand     descend at vertical_rate (landing_rate when 0) until touchdown is detected, then
 //             spin down for spin_down_time and disarm. Later segments (a further take-off) follow.
-// Vertical references follow the same trapezoidal speed profile (speed vertical_rate, acceleration
+// Vertical references follow the same speed profile (speed vertical_rate, peak acceleration
 // vertical_acceleration) from the reference height at the segment start to the target, with the
-// profile speed as feed-forward; open-ended descents (kDescend, kLand, land-now) accelerate to their
-// rate and then descend at constant speed. The heading ramps linearly at the yaw rate. A segment is complete when its reference
+// profile speed as feed-forward; open-ended descents (kDescend, kLand, land-now) reach their rate
+// by the same half-sine acceleration ramp and then descend at constant speed. The heading ramps linearly at the yaw rate. A segment is complete when its reference
 // has arrived and the estimate is within the tolerances (altitude_tolerance, position_tolerance,
 // yaw_tolerance); hover/descend complete on time. When the last segment is not kLand the executor
 // keeps holding the final reference (mode kHover).
@@ -102,8 +103,8 @@ struct FlightPlanModel {
   double default_vertical_rate = 1.0;    // used when a segment's vertical_rate is 0 [m/s]
   double landing_rate = 1.0;             // kLand default and land-now descent rate [m/s]
   double default_yaw_rate = 0.5;         // used when a kYawTo segment's yaw_rate is 0 [rad/s]
-  double horizontal_acceleration = 0.5;  // kGoto speed-profile acceleration [m/s^2]
-  double vertical_acceleration = 0.5;    // vertical speed-profile acceleration [m/s^2]
+  double horizontal_acceleration = 0.5;  // kGoto speed-profile peak acceleration [m/s^2]
+  double vertical_acceleration = 0.5;    // vertical speed-profile peak acceleration [m/s^2]
 
   double altitude_tolerance = 0.2;   // "reached" band on height [m]
   double position_tolerance = 0.5;   // "reached" radius on N-E position [m]

@@ -66,8 +66,8 @@ TEST_CASE("gnc flight plan: take-off spins up with the loops open, then climbs w
   CHECK(climb_tick == 1500);
   CHECK(max_rate == Approx(1.0));
   CHECK(max_accel <= 0.5 + 1e-9);
-  // 5 m at 1 m/s with 0.5 m/s^2 ramps: 5 + 1/0.5 = 7 s of climb.
-  CHECK(static_cast<double>(hover_tick - climb_tick) * kDt == Approx(7.0).margin(0.01));
+  // 5 m at 1 m/s with half-sine ramps of peak 0.5 m/s^2 (T = π 1 / (2 0.5) = π s): 5 + π s of climb.
+  CHECK(static_cast<double>(hover_tick - climb_tick) * kDt == Approx(5.0 + std::numbers::pi).margin(0.01));
   CHECK(d.reference.height_agl == 5.0);
   CHECK(d.reference.integrators_enabled);
 }
@@ -210,7 +210,7 @@ TEST_CASE("gnc flight plan: yaw turns the shortest way across +-pi at the rate l
   CHECK(WrapAngle(d.reference.yaw - yaw.heading) == Approx(0.0).margin(1e-12));
 }
 
-TEST_CASE("gnc flight plan: goto follows a trapezoidal speed profile to the waypoint and waits "
+TEST_CASE("gnc flight plan: goto follows a jerk-limited speed profile to the waypoint and waits "
           "for the estimate to be within tolerance",
           "[gnc][flight_plan]") {
   FlightPlanModel m;
@@ -224,12 +224,16 @@ TEST_CASE("gnc flight plan: goto follows a trapezoidal speed profile to the wayp
   Follower f;
   f.est.height_agl = 5.0;
   ResetFlightPlan(m, d, f.est);
-  double max_speed = 0.0;
+  double max_speed = 0.0, max_accel = 0.0, max_accel_step = 0.0;
+  Eigen::Vector2d previous_accel = Eigen::Vector2d::Zero();
   std::int64_t k = 0;
   // Hold the estimate 1 m short of the waypoint: the segment must not complete.
   for (; k < 10000; ++k) {
     const Reference& r = StepFlightPlan(m, d, k, kDt, f.est);
     max_speed = std::max(max_speed, r.v_NE.norm());
+    max_accel = std::max(max_accel, r.a_NE.norm());
+    max_accel_step = std::max(max_accel_step, (r.a_NE - previous_accel).norm());
+    previous_accel = r.a_NE;
     CHECK(std::abs(r.v_NE.x() * 4.0 - r.v_NE.y() * 3.0) < 1e-9);  // along the line
     f.Follow(r);
     f.est.p_WB_W.head<2>() -= 1.0 * Eigen::Vector2d(0.6, 0.8);
@@ -237,10 +241,14 @@ TEST_CASE("gnc flight plan: goto follows a trapezoidal speed profile to the wayp
   CHECK(d.reference.mode == FlightMode::kTranslate);
   CHECK(d.reference.p_NE.isApprox(Eigen::Vector2d(30.0, 40.0)));
   CHECK(max_speed == Approx(5.0));
+  // Peak acceleration A, reached smoothly: a step per tick of at most the jerk bound π A / T
+  // (T = π V / (2 A) = 7.85 s) times the tick — a trapezoid would step by A = 1 m/s^2 at once.
+  CHECK(max_accel == Approx(1.0).epsilon(1e-4));
+  CHECK(max_accel_step <= std::numbers::pi * 1.0 / (std::numbers::pi * 5.0 / 2.0) * kDt * 1.0001);
   f.Follow(d.reference);
   StepFlightPlan(m, d, k, kDt, f.est);
   CHECK(d.reference.mode == FlightMode::kHover);
-  // 50 m at 5 m/s with 1 m/s^2 ramps: 50/5 + 5/1 = 15 s of reference motion.
+  // 50 m at 5 m/s with half-sine ramps of peak 1 m/s^2 (T = π 5 / 2 s each): L / V + T of motion.
   FlightPlanData d2;
   Follower f2;
   f2.est.height_agl = 5.0;
@@ -251,7 +259,7 @@ TEST_CASE("gnc flight plan: goto follows a trapezoidal speed profile to the wayp
     if (r.mode == FlightMode::kHover) arrive = j;
     f2.Follow(r);
   }
-  CHECK(static_cast<double>(arrive) * kDt == Approx(15.0).margin(0.005));
+  CHECK(static_cast<double>(arrive) * kDt == Approx(10.0 + std::numbers::pi * 5.0 / 2.0).margin(0.005));
 }
 
 TEST_CASE("gnc flight plan: land then take off again (two hops); a plan without landing keeps "

@@ -236,14 +236,16 @@ TEST_CASE("A scenario that blows up through a parameter that passes validation e
     CHECK(f->status.time > 4.0);
   }
   SECTION("a contact 10^6 times too stiff for the 2 ms step") {
-    // At rest on the ground at zero penetration nothing happens; the touchdown excites the
-    // contact mode (ω h ≈ 130 for the 2 ms step) and the explicit step blows up.
+    // ω h ≈ 130 for the 2 ms step: the explicit step cannot hold the feet on the ground. The
+    // first steps throw the vehicle up (the contact releases its energy), and the next ground
+    // contact blows up; either way the run must end as a numerical or envelope failure with a
+    // non-physical speed, never as a landing.
     const auto f = Fly("ingenuity_flight59", {ShortPlan(1, 0.5), "/vehicle/contact/stiffness=2e9",
                                               "/simulation/rotor_mode=azimuth_averaged"});
     INFO(f->status.message);
     CHECK((f->status.outcome == SimOutcome::kDiverged ||
            f->status.outcome == SimOutcome::kEnvelopeExceeded));
-    CHECK(f->status.time < f->Metric("touchdown_time") + 1.0);
+    CHECK(!(f->Metric("max_speed") < 100.0));  // NaN (diverged) or far beyond any flight
     CHECK_FALSE(f->status.message.empty());
   }
 }
