@@ -127,6 +127,18 @@ Handle MakeFileAccess() {
   return fapl;
 }
 
+// File access for writing: HDF5's core driver without a backing store, so the whole file is built
+// in memory and reaches the disk through WriteFileImage alone, where every write is checked (an
+// I/O error inside HDF5 can surface only in a close, and a failed H5Fclose leaves the file open in
+// the library until exit).
+Handle MakeMemoryFileAccess() {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  Check(fapl.get(), "creating file-access properties for", "");
+  H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
+  CheckRc(H5Pset_fapl_core(fapl.get(), 1 << 20, false), "selecting the in-memory driver for", "");
+  return fapl;
+}
+
 // Data-transfer properties for every H5Dread/H5Dwrite: a 64 KiB type-conversion buffer instead
 // of HDF5's default 2 × 1 MiB, which it callocs afresh for each conversion (every variable-length
 // string) — that alone cost about 10 ms of page faults per file on our virtual machines.
@@ -278,6 +290,24 @@ void FsyncPath(const fs::path& p, bool directory) {
   if (rc != 0) {
     throw std::system_error(err, std::generic_category(), "run file: fsync " + p.string());
   }
+}
+
+// Writes `image` to a new file `p` in 64 KiB pieces, every write checked; fsync when asked.
+void WriteFileImage(const fs::path& p, const std::vector<unsigned char>& image, bool sync) {
+  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::system_error(errno, std::generic_category(), "run file: creating " + p.string());
+  std::size_t done = 0;
+  int err = 0;
+  while (done < image.size() && err == 0) {
+    const std::size_t piece = std::min<std::size_t>(image.size() - done, 65536);
+    const ssize_t n = ::pwrite(fd, image.data() + done, piece, static_cast<off_t>(done));
+    if (n > 0) done += static_cast<std::size_t>(n);
+    else if (n < 0 && errno != EINTR) err = errno;
+    else if (n == 0) err = EIO;
+  }
+  if (err == 0 && sync && ::fsync(fd) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) throw std::system_error(err, std::generic_category(), "run file: writing " + p.string());
 }
 
 void WriteContent(hid_t file, const RunFileContent& c, const RunFileWriterOptions& options) {
@@ -567,20 +597,23 @@ void RunFileWriter::Write(const fs::path& final_path, const RunFileContent& cont
   ErrorSilencer silence;
   const fs::path tmp = TemporaryRunFilePath(final_path, static_cast<long>(::getpid()));
   try {
+    std::vector<unsigned char> image;
     {
       const std::int64_t failed_closes = t_failed_closes;
-      errno = 0;  // a failed write's errno (ENOSPC) then names the cause in the message
-      Handle fapl = MakeFileAccess();
+      Handle fapl = MakeMemoryFileAccess();
       Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
       Check(file.get(), "creating", tmp.string());
       WriteContent(file.get(), content, options_);
-      if (!file.Close() || t_failed_closes != failed_closes) {
-        const int err = errno;
-        FailIo("run file: writing '" + tmp.string() + "' failed" +
-               (err != 0 ? std::string(": ") + std::strerror(err) : std::string()));
-      }
+      CheckRc(H5Fflush(file.get(), H5F_SCOPE_LOCAL), "flushing", tmp.string());
+      const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+      if (size <= 0) FailIo("run file: sizing the image of '" + tmp.string() + "' failed");
+      image.resize(static_cast<std::size_t>(size));
+      if (H5Fget_file_image(file.get(), image.data(), image.size()) != size)
+        FailIo("run file: copying the image of '" + tmp.string() + "' failed");
+      if (!file.Close() || t_failed_closes != failed_closes)
+        FailIo("run file: building '" + tmp.string() + "' in memory failed");
     }
-    if (options_.fsync) FsyncPath(tmp, false);
+    WriteFileImage(tmp, image, options_.fsync);
     std::error_code ec;
     fs::rename(tmp, final_path, ec);
     if (ec) {

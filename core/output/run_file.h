@@ -17,10 +17,14 @@
 //   /warnings/<name>       scalar int64 count; attributes first_time, last_time (float64, NaN if 0)
 // Plain types only (no compound or enum types): h5py, pandas and MATLAB read it directly.
 //
-// Atomicity (reference/cluster.md): the writer creates `<final>.tmp.<pid>`, writes, closes,
-// fsyncs the file, renames it to `<final>` and fsyncs the folder. A file under its final name is
-// therefore always complete; a killed writer leaves only a `.tmp.<pid>` file, which
-// IsTemporaryRunFile recognises and which is never probed as a run.
+// Atomicity (reference/cluster.md): the writer builds the whole file in memory (HDF5's core
+// driver), writes that image to `<final>.tmp.<pid>` with checked writes, fsyncs it, renames it to
+// `<final>` and fsyncs the folder; any failed write (disk full) is an error and removes the
+// temporary file. A file under its final name is therefore always complete; a killed writer
+// leaves only a `.tmp.<pid>` file, which IsTemporaryRunFile recognises and which is never probed
+// as a run. (Writing through HDF5's own file driver was not safe: a chunk whose write failed is
+// reported only by the dataset's close, and a failed file close leaves the file open in the
+// library until exit.)
 //
 // File locking: HDF5 1.10 locks files on open and readers may fail with "unable to lock file".
 // Files under their final name are immutable (a rerun replaces them by rename), and a temporary

@@ -252,17 +252,16 @@ TEST_CASE("Run file: a failed write throws and leaves no temporary file behind")
 
 TEST_CASE("Run file: any one failed write (disk full) is an error, never a final file with missing data") {
   // A disk that fills and frees space again mid-write makes one write fail and later ones succeed.
-  // HDF5 reports a failed chunk flush only from the dataset's close, so the writer must check
-  // every close. The pwrite() above fails exactly the n-th write of a Write with ENOSPC.
+  // The pwrite() above fails exactly the n-th write of a Write with ENOSPC; a 300 kB scenario makes
+  // the file several writes long, so failures after successful writes are covered.
   const fs::path dir = FreshDir("one_failed_write");
   Fixture f;
+  f.content.scenario_json = "{\"note\": \"" + std::string(300000, 'x') + "\"}";
   g_pwrite_count = 0;
   g_pwrite_fail = -1;
   RunFileWriter().Write(dir / "reference.h5", f.content);
   const int writes = g_pwrite_count.load();
-  REQUIRE(writes >= 3);  // the interposed pwrite() does see HDF5's writes
-  std::ifstream in(dir / "reference.h5", std::ios::binary);
-  const std::string reference((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(writes >= 3);  // the interposed pwrite() does see the writer's writes
   for (int n = 0; n < writes; ++n) {
     INFO("write " << n << " of " << writes << " fails");
     const fs::path path = dir / ("fail_" + std::to_string(n) + ".h5");
@@ -273,7 +272,9 @@ TEST_CASE("Run file: any one failed write (disk full) is an error, never a final
     CHECK_FALSE(fs::exists(path));
   }
   for (const auto& e : fs::directory_iterator(dir)) CHECK_FALSE(IsTemporaryRunFile(e.path()));
-  CHECK(reference.size() > 0);
+  // The writer is usable again at once (nothing of the failed files is left open in HDF5).
+  RunFileWriter().Write(dir / "again.h5", f.content);
+  CHECK(ReadRunFile(dir / "again.h5").scenario_json == f.content.scenario_json);
 }
 
 TEST_CASE("Run file: temporary names are recognised and never probed as a finished run") {
