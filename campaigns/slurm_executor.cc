@@ -11,6 +11,8 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <csignal>
+#include <deque>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -22,6 +24,7 @@
 #include <thread>
 
 #include "campaigns/store.h"
+#include "campaigns/worker.h"
 
 extern char** environ;
 
@@ -394,8 +397,9 @@ class SlurmExecutor final : public Executor {
 # rotorsweep campaign {hash}, {stem}: {size} array task{s} of up to {rpt} run{rs} each.
 # Written by `rotorsweep run --backend slurm`, submitted as
 #   sbatch --parsable --array={array} {script}
-# Task k works the "run:attempt" items on line k+1 of {stem}.runs, one after another, each with
-# the same worker command as the local executor. Run files are written to a temporary name and
+# Task k works the "run:attempt" items on line k+1 of {stem}.runs, one after another, in one
+# `rotorsweep slurm-task` process: a pool worker forked from it runs them as the local executor's
+# pool does (own process group, per-run timeout). Run files are written to a temporary name and
 # renamed, so running a task again yields the same files; `rotorsweep resume OUT` resubmits only
 # runs without a valid file. Events go to one journal fragment per task execution (one writer).
 #SBATCH --job-name={name}
@@ -414,32 +418,9 @@ host=${{HOSTNAME:-$(hostname)}}
 host=${{host%%.*}}
 fragment="$out/slurm/journal/${{job}}_${{task}}.${{host}}.$$.jsonl"
 unset ROTORSWEEP_SUPERVISOR_PID
-cancelled=0
-trap 'cancelled=1' TERM INT
 items=$(sed -n "$((task + 1))p" "$out/slurm/{stem}.runs")
-for item in $items; do
-  [ "$cancelled" -eq 0 ] || break
-  run=${{item%%:*}}
-  attempt=${{item##*:}}
-  log=$(printf '%s/logs/%06d.log' "$out" "$run")
-  t0=$EPOCHREALTIME
-  printf '{{"event":"began","run":%d,"attempt":%d,"host":"%s","task":"%s_%s","t0":%s}}\n' \
-    "$run" "$attempt" "$host" "$job" "$task" "$t0" >>"$fragment"
-  timeout -k 10 "$timeout_s" "$exe" worker "$out" "$run" --attempt "$attempt" </dev/null >>"$log" 2>&1 &
-  child=$!
-  wait "$child"
-  rc=$?
-  while kill -0 "$child" 2>/dev/null; do
-    wait "$child"
-    rc=$?
-  done
-  t1=$EPOCHREALTIME
-  timed_out=0
-  [ "$rc" -eq 124 ] && timed_out=1
-  printf '{{"event":"ended","run":%d,"attempt":%d,"rc":%d,"timed_out":%d,"cancelled":%d,"host":"%s","task":"%s_%s","t0":%s,"t1":%s}}\n' \
-    "$run" "$attempt" "$rc" "$timed_out" "$cancelled" "$host" "$job" "$task" "$t0" "$t1" >>"$fragment"
-done
-exit 0
+exec "$exe" slurm-task "$out" --items "$items" --fragment "$fragment" --host "$host" \
+  --task "${{job}}_${{task}}" --timeout "$timeout_s"
 )",
         fmt::arg("hash", o_.campaign_hash.substr(0, 12)), fmt::arg("stem", stem), fmt::arg("size", size),
         fmt::arg("s", size == 1 ? "" : "s"), fmt::arg("rpt", o_.slurm.runs_per_task),
@@ -605,6 +586,112 @@ SlurmOptions SlurmOptions::FromJson(const nlohmann::json& j) {
   o.max_running = j.value("max_running", 0);
   o.extra = j.value("extra", std::vector<std::string>{});
   return o;
+}
+
+namespace {
+
+volatile std::sig_atomic_t g_task_stop = 0;
+
+// The runs of one array task, handed to a local pool executor; every attempt's start and end
+// go to the task's journal fragment (whole-line O_APPEND writes) for the supervisor to read.
+class FragmentQueue final : public RunQueue {
+ public:
+  FragmentQueue(const SlurmTaskOptions& o, int fd) : o_(o), fd_(fd), pending_(o.items.begin(), o.items.end()) {}
+  std::optional<RunTask> Next() override {
+    if (pending_.empty() || g_task_stop) return std::nullopt;
+    RunTask t = pending_.front();
+    pending_.pop_front();
+    ++outstanding_;
+    return t;
+  }
+  bool Drained() const override { return (pending_.empty() || g_task_stop) && outstanding_ == 0; }
+  void Started(const RunTask& task, const std::string&) override {
+    t0_[task.run_id] = UnixNow();
+    Append({{"event", "began"}, {"run", task.run_id}, {"attempt", task.attempt}, {"host", o_.host},
+            {"task", o_.task}, {"t0", t0_[task.run_id]}});
+  }
+  void Finished(const RunReport& r) override {
+    --outstanding_;
+    const bool timed_out = r.failure == FailureKind::kTimeout;
+    const int rc = timed_out ? 124 : r.signal != 0 ? 128 + r.signal : r.exit_code;
+    Append({{"event", "ended"}, {"run", r.task.run_id}, {"attempt", r.task.attempt}, {"rc", rc},
+            {"timed_out", timed_out ? 1 : 0}, {"cancelled", g_task_stop || r.interrupted ? 1 : 0},
+            {"host", o_.host}, {"task", o_.task}, {"t0", t0_[r.task.run_id]}, {"t1", UnixNow()}});
+  }
+  StopLevel stop() const override { return g_task_stop ? StopLevel::kNow : StopLevel::kNone; }
+  void Tick(int) override {}
+
+ private:
+  void Append(const nlohmann::json& e) {
+    const std::string line = e.dump() + "\n";
+    if (::write(fd_, line.data(), line.size()) != static_cast<ssize_t>(line.size()))
+      std::fprintf(stderr, "rotorsweep slurm-task: cannot append to %s: %s\n", o_.fragment.c_str(),
+                   std::strerror(errno));
+  }
+  const SlurmTaskOptions& o_;
+  int fd_;
+  std::deque<RunTask> pending_;
+  int outstanding_ = 0;
+  std::map<std::int64_t, double> t0_;
+};
+
+}  // namespace
+
+std::vector<RunTask> ParseSlurmItems(const std::string& items) {
+  std::vector<RunTask> tasks;
+  std::istringstream in(items);
+  std::string item;
+  while (in >> item) {
+    const auto colon = item.find(':');
+    const std::string run = item.substr(0, colon);
+    const std::string attempt = colon == std::string::npos ? "" : item.substr(colon + 1);
+    const auto digits = [](const std::string& x) {
+      return !x.empty() && x.size() < 10 && std::all_of(x.begin(), x.end(), [](char c) { return c >= '0' && c <= '9'; });
+    };
+    if (!digits(run) || !digits(attempt) || std::stoi(attempt) < 1)
+      throw std::invalid_argument("slurm-task: item '" + item + "' is not RUN:ATTEMPT");
+    RunTask t;
+    t.run_id = std::stoll(run);
+    t.attempt = std::stoi(attempt);
+    tasks.push_back(t);
+  }
+  return tasks;
+}
+
+int SlurmTaskMain(const SlurmTaskOptions& o) {
+  FrozenCampaign frozen;
+  dispersions::RunPlan plan;
+  try {
+    frozen = OpenCampaignDirectory(o.out_dir);
+    plan = PlanOf(frozen.campaign, (o.out_dir / "campaign.json").string());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rotorsweep slurm-task: %s\n", e.what());
+    return kWorkerBadCampaign;
+  }
+  const int fd = ::open(o.fragment.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    std::fprintf(stderr, "rotorsweep slurm-task: cannot open %s: %s\n", o.fragment.c_str(), std::strerror(errno));
+    return kWorkerInfrastructure;
+  }
+  // scancel and the time limit send SIGTERM: stop, kill the running run, record it as cancelled.
+  struct sigaction on_stop {};
+  on_stop.sa_handler = [](int) { g_task_stop = 1; };
+  sigemptyset(&on_stop.sa_mask);
+  sigaction(SIGTERM, &on_stop, nullptr);
+  sigaction(SIGINT, &on_stop, nullptr);
+  LocalExecutorOptions local;
+  local.command.executable = SelfExecutable();
+  local.command.out_dir = o.out_dir;
+  local.workers = 1;
+  local.timeout = o.timeout;
+  local.reuse_children = true;
+  local.run_in_child = [&frozen, &plan](const RunTask& task) {
+    return WorkerRun(frozen, plan, task.run_id, task.attempt);
+  };
+  FragmentQueue queue(o, fd);
+  MakeLocalExecutor(local)->Drive(queue);
+  ::close(fd);
+  return 0;
 }
 
 std::unique_ptr<Executor> MakeSlurmExecutor(const SlurmExecutorOptions& options) {

@@ -12,14 +12,15 @@
 //                     written by the supervisor only; status and resume find the campaign's jobs here.
 //   options.json      the Slurm options of the first submission (resume reuses them).
 //   journal/          one fragment per array task execution, JOB_TASK.HOST.PID.jsonl, written only
-//                     by that task's batch shell (whole-line O_APPEND writes, one writer per file):
+//                     by that task's slurm-task process (whole-line O_APPEND writes, one writer):
 //                     {"event": "began"|"ended", "run", "attempt", "rc", "wall", "timed_out",
 //                     "cancelled", "host", "task"}.
 //   logs/             Slurm's own output of each task (%A_%a.out) and of the reduce jobs.
 //
-// Each array task runs, for every run of its shard, the same worker command as the local
-// executor: `timeout -k 10 T rotorsweep worker OUT RUN --attempt K` with its output appended to
-// OUT/logs/NNNNNN.log. The run files are the truth: a worker writes to a temporary name and
+// Each array task execs `rotorsweep slurm-task` (SlurmTaskMain below), which works the runs of
+// its shard one after another in a pool worker forked from it — the local executor's pool with one
+// worker, so the campaign is parsed once per task, not once per run — with the per-run timeout and
+// each run's output appended to OUT/logs/NNNNNN.log. The run files are the truth: a worker writes to a temporary name and
 // renames, so a task that runs twice (after a controller restart) yields the same file.
 //
 // Journal consistency without file locks: journal.jsonl keeps exactly one writer, the
@@ -99,6 +100,24 @@ std::optional<SlurmQueueState> QuerySlurmQueue(const std::filesystem::path& out_
 /// The Slurm options a campaign directory was first submitted with (OUT/slurm/options.json),
 /// or nullopt if it never was.
 std::optional<SlurmOptions> StoredSlurmOptions(const std::filesystem::path& out_dir);
+
+/// One array task (the hidden `rotorsweep slurm-task OUT --items "RUN:ATTEMPT ..." --fragment F
+/// --host H --task JOB_TASK --timeout S` that the batch script execs): works its runs one after
+/// another in a pool worker forked from it (the local executor's pool, one worker, per-run timeout
+/// that kills the run's process group), appending began/ended events to the fragment. SIGTERM
+/// (scancel, time limit) kills the running run and records it as cancelled; the rest of the items
+/// are left for the supervisor to find missing. Returns 0, or a WorkerExit code when the campaign
+/// or the fragment cannot be opened.
+struct SlurmTaskOptions {
+  std::filesystem::path out_dir;
+  std::vector<RunTask> items;
+  std::filesystem::path fragment;
+  std::string host, task;
+  double timeout = 600;
+};
+int SlurmTaskMain(const SlurmTaskOptions& options);
+/// "12:1 13:2" -> {{12, 1}, {13, 2}}; throws std::invalid_argument for a malformed item.
+std::vector<RunTask> ParseSlurmItems(const std::string& items);
 
 /// Splits the blank-separated --slurm-extra text into arguments (no shell quoting rules).
 std::vector<std::string> SplitSlurmExtra(const std::string& text);

@@ -238,4 +238,17 @@ int Worker(const CampaignOptions& options) {
   return campaigns::WorkerMain(options.dir, options.run_id, options.attempt);
 }
 
+int SlurmTask(const CampaignOptions& options) {
+  return Guarded("slurm-task", [&] {
+    campaigns::SlurmTaskOptions o;
+    o.out_dir = options.dir;
+    o.items = campaigns::ParseSlurmItems(options.slurm_items);
+    o.fragment = options.slurm_fragment;
+    o.host = options.slurm_host;
+    o.task = options.slurm_task;
+    o.timeout = options.slurm_timeout;
+    return campaigns::SlurmTaskMain(o);
+  });
+}
+
 }  // namespace rotorsweep::cli

@@ -156,6 +156,15 @@ void AddCampaignCommands(CLI::App& app, CampaignOptions& c, std::function<void()
   worker->add_option("run_id", c.run_id)->required();
   worker->add_option("--attempt", c.attempt);
   worker->callback([&] { action = [&] { code = Worker(c); }; });
+  auto* task = app.add_subcommand("slurm-task", "");  // hidden: one Slurm array task's runs
+  task->group("");
+  task->add_option("dir", c.dir)->required();
+  task->add_option("--items", c.slurm_items)->required();
+  task->add_option("--fragment", c.slurm_fragment)->required();
+  task->add_option("--host", c.slurm_host);
+  task->add_option("--task", c.slurm_task);
+  task->add_option("--timeout", c.slurm_timeout);
+  task->callback([&] { action = [&] { code = SlurmTask(c); }; });
 }
 
 }  // namespace

@@ -59,6 +59,9 @@ struct CampaignOptions {
   int attempt = 1;                 // worker
   std::string progress = "auto";   // auto | live | plain
   std::string launch = "pool";     // pool | fork | spawn (local backend: campaigns::SuperviseOptions)
+  // slurm-task (campaigns::SlurmTaskOptions)
+  std::string slurm_items, slurm_fragment, slurm_host, slurm_task;
+  double slurm_timeout = 600;
 };
 
 int Sample(const CampaignOptions& options);
@@ -68,6 +71,8 @@ int Status(const CampaignOptions& options);
 int Rerun(const CampaignOptions& options);
 // The hidden `rotorsweep worker OUT RUN_ID [--attempt K]`: exit code = campaigns::WorkerExit.
 int Worker(const CampaignOptions& options);
+// The hidden `rotorsweep slurm-task OUT --items ... --fragment F`: campaigns::SlurmTaskMain.
+int SlurmTask(const CampaignOptions& options);
 
 }  // namespace rotorsweep::cli
 

@@ -89,6 +89,42 @@ TEST_CASE("Results are identical for 1 and 2 workers, and rerun reproduces a run
   CHECK(journal.back()["reason"] == "complete");
 }
 
+TEST_CASE("A Slurm array task's process works its items in a pool worker and reports them in its fragment") {
+  // What the batch script execs (campaigns/slurm_executor.h), run here without Slurm.
+  TempDir dir("slurm_task");
+  const fs::path campaign = WriteJson(dir / "c.json", TinyCampaign(4));
+  const auto reference = Reference(dir, campaign, "ref");
+  for (const auto& [name, bytes] : reference) fs::remove(dir / "ref" / "runs" / name);
+  const fs::path fragment = dir / "fragment.jsonl";
+  const Result r = Cli({"slurm-task", (dir / "ref").string(), "--items", "2:1 0:1 3:2", "--fragment",
+                        fragment.string(), "--host", "node1", "--task", "7_0", "--timeout", "60"},
+                       dir.path, {"ROTORSWEEP_FAULT_INJECT=crash:3"});
+  CHECK(r.code == 0);
+  std::vector<nlohmann::json> events;
+  std::ifstream in(fragment);
+  for (std::string line; std::getline(in, line);) events.push_back(nlohmann::json::parse(line));
+  REQUIRE(events.size() == 6);  // began + ended for each item, in order
+  CHECK(events[0]["event"] == "began");
+  CHECK(events[0]["run"] == 2);
+  CHECK(events[1]["event"] == "ended");
+  CHECK(events[1]["rc"] == 0);
+  CHECK(events[1]["task"] == "7_0");
+  CHECK(events[1]["host"] == "node1");
+  CHECK(events[5]["run"] == 3);
+  CHECK(events[5]["attempt"] == 2);
+  CHECK(events[5]["rc"] == 128 + SIGSEGV);  // the crash, as bash would report it
+  CHECK(events[5]["cancelled"] == 0);
+  CHECK(Slurp(dir / "ref" / "runs" / "000002.h5") == reference.at("000002.h5"));
+  CHECK(Slurp(dir / "ref" / "runs" / "000000.h5") == reference.at("000000.h5"));
+  CHECK(!fs::exists(dir / "ref" / "runs" / "000003.h5"));
+  // A malformed item is refused before anything runs.
+  const Result bad = Cli({"slurm-task", (dir / "ref").string(), "--items", "2:x", "--fragment",
+                          (dir / "bad.jsonl").string()}, dir.path);
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Catch::Contains("not RUN:ATTEMPT"));
+  CHECK(!fs::exists(dir / "bad.jsonl"));
+}
+
 TEST_CASE("kill -9 of random workers: the runs are retried and equal an undisturbed campaign's") {
   TempDir dir("killworkers");
   nlohmann::json j = TinyCampaign(8, 60.0);  // runs of ~0.4 s: long enough to be killed mid-run
