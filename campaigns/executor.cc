@@ -337,8 +337,9 @@ class LocalExecutor final : public Executor {
       const Slot slot = it->second;
       it = running_.erase(it);
       if (r.retiring) {
-        ::close(fd->second);  // it exits by itself; Reap collects it
+        ::close(fd->second);  // it exits by itself; Reap or ShutDownPool collects it
         pool_fds_.erase(fd);
+        retired_.push_back(pid);
       } else {
         idle_.push_back(pid);
       }
@@ -366,16 +367,19 @@ class LocalExecutor final : public Executor {
     (void)::ppoll(fds.data(), fds.size(), &ts, &mask);
   }
 
-  // Idle pool workers: end of file on their sockets, then reaped.
+  // At the end of Drive nothing is running: the idle pool workers are killed and reaped, and
+  // retired ones that have not been reaped yet are waited for (they are exiting by themselves).
   void ShutDownPool() {
+    int status = 0;
     for (const auto& [pid, fd] : pool_fds_) {
       ::close(fd);
       ::kill(-pid, SIGKILL);
-      int status = 0;
       ::waitpid(pid, &status, 0);
     }
+    for (const pid_t pid : retired_) ::waitpid(pid, &status, 0);
     pool_fds_.clear();
     idle_.clear();
+    retired_.clear();
   }
 
   void Fork(RunQueue& queue, const RunTask& task) {
@@ -423,6 +427,7 @@ class LocalExecutor final : public Executor {
       if (pool()) {
         reaped += Collect(queue);  // a result it sent before it ended
         std::erase(idle_, pid);
+        std::erase(retired_, pid);
         if (auto fd = pool_fds_.find(pid); fd != pool_fds_.end()) {
           ::close(fd->second);
           pool_fds_.erase(fd);
@@ -453,6 +458,7 @@ class LocalExecutor final : public Executor {
   std::map<pid_t, Slot> running_;  // busy processes
   std::map<pid_t, int> pool_fds_;  // pool workers (busy or idle) and their sockets
   std::vector<pid_t> idle_;        // pool workers waiting for a run
+  std::vector<pid_t> retired_;     // pool workers that did kPoolWorkerRuns runs and are exiting
   double last_tick_ = 0;
 };
 
