@@ -127,6 +127,9 @@ int Supervise(const campaigns::FrozenCampaign& frozen, const dispersions::RunPla
   } else if (t.missing > 0) {
     fmt::print("stopped    {} run{} missing. Continue with: rotorsweep resume {}\n", t.missing,
                t.missing == 1 ? "" : "s", dir);
+  } else {
+    fmt::print("next       rotorsweep report {}   (statistics, landing ellipses, requirements and "
+               "the HTML report)\n", dir);
   }
   return t.exit_code;
 }
