@@ -1,5 +1,6 @@
 // The local executor: W worker processes (fork or posix_spawn), process groups, timeouts.
 #include "campaigns/executor.h"
+#include "campaigns/store.h"
 
 #include <fcntl.h>
 #include <sched.h>
@@ -28,11 +29,6 @@ extern char** environ;
 namespace rotorsweep::campaigns {
 namespace fs = std::filesystem;
 namespace {
-
-double Seconds() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
 
 std::string HostName() {
   char name[256] = {};
@@ -87,7 +83,7 @@ class LocalExecutor final : public Executor {
     if (pool()) sigaction(SIGCHLD, &on_child, &previous_action);
     bool killed_all = false;
     for (;;) {
-      const double now = Seconds();
+      const double now = MonotonicSeconds();
       if (now - last_tick_ >= 0.5) {
         last_tick_ = now;
         queue.Tick(static_cast<int>(running_.size()));
@@ -110,7 +106,7 @@ class LocalExecutor final : public Executor {
       if (Collect(queue) + Reap(queue) > 0) continue;  // a slot is free: fill it before waiting
       if (running_.empty() && (stop != StopLevel::kNone || queue.Drained())) break;
       // Wait for a child, the nearest deadline, a signal, or the next tick.
-      const double before = Seconds();
+      const double before = MonotonicSeconds();
       double wait = 0.5;
       for (auto& [pid, slot] : running_) {
         if (!slot.timed_out && !slot.stopped) wait = std::min(wait, slot.deadline - before);
@@ -129,7 +125,7 @@ class LocalExecutor final : public Executor {
         siginfo_t info;
         (void)sigtimedwait(&chld, &info, &ts);
       }
-      const double after = Seconds();
+      const double after = MonotonicSeconds();
       for (auto& [pid, slot] : running_) {
         if (!slot.timed_out && !slot.stopped && after >= slot.deadline) {
           slot.timed_out = true;
@@ -198,7 +194,7 @@ class LocalExecutor final : public Executor {
     posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK |
                                         POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_USEVFORK);
     pid_t pid = -1;
-    const double start = Seconds();
+    const double start = MonotonicSeconds();
     const int rc = posix_spawn(&pid, argv[0], &actions, &attr, argv.data(), env_.data());
     posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&actions);
@@ -279,7 +275,7 @@ class LocalExecutor final : public Executor {
 
   // Hands `task` to an idle pool worker, forking a new one when none is idle.
   void StartInPool(RunQueue& queue, const RunTask& task) {
-    const double start = Seconds();
+    const double start = MonotonicSeconds();
     for (int tries = 0; tries < 2; ++tries) {
       pid_t pid = -1;
       if (!idle_.empty()) {
@@ -344,7 +340,7 @@ class LocalExecutor final : public Executor {
         idle_.push_back(pid);
       }
       RunReport report = ClassifyWorkerExit(slot.task, W_EXITCODE(r.exit_code, 0), false, false,
-                                            Seconds() - slot.start, slot.log);
+                                            MonotonicSeconds() - slot.start, slot.log);
       report.worker = fmt::format("{}:{}", host_, pid);
       queue.Finished(report);
       ++collected;
@@ -387,7 +383,7 @@ class LocalExecutor final : public Executor {
     std::fflush(stdout);  // nothing buffered may be written twice
     std::fflush(stderr);
     const pid_t parent = ::getpid();
-    const double start = Seconds();
+    const double start = MonotonicSeconds();
     const pid_t pid = ::fork();
     if (pid == 0) ChildMain(task, log, parent);
     if (pid < 0) {
@@ -440,7 +436,7 @@ class LocalExecutor final : public Executor {
       // A pool worker ends normally only between runs: an exit during a run is a crash.
       if (pool() && WIFEXITED(status) && WEXITSTATUS(status) == kWorkerResult) status = W_EXITCODE(255, 0);
       RunReport report = ClassifyWorkerExit(slot.task, status, slot.timed_out, slot.stopped,
-                                            Seconds() - slot.start, slot.log);
+                                            MonotonicSeconds() - slot.start, slot.log);
       report.worker = fmt::format("{}:{}", host_, pid);
       if (!report.has_file) {
         std::error_code ec;

@@ -18,11 +18,6 @@ namespace {
 
 enum Tag : int { kConfig = 1, kRequest, kTask, kWait, kStop, kStarted, kReport, kKill };
 
-double Seconds() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
 void Pause(int microseconds) { std::this_thread::sleep_for(std::chrono::microseconds(microseconds)); }
 
 void Send(int dest, int tag, const nlohmann::json& body = nlohmann::json::object()) {
@@ -151,7 +146,7 @@ class MpiExecutor final : public Executor {
       bool all_stopped = true;
       for (int r = 1; r < size_; ++r) all_stopped = all_stopped && Stopped()[static_cast<std::size_t>(r)];
       if (all_stopped) break;
-      const double now = Seconds();
+      const double now = MonotonicSeconds();
       if (now - last_tick >= 0.5) {
         last_tick = now;
         int running = 0;
@@ -171,7 +166,7 @@ class MpiExecutor final : public Executor {
 class RemoteQueue final : public RunQueue {
  public:
   std::optional<RunTask> Next() override {
-    if (stopped_ || killed_ || Seconds() < wait_until_) return std::nullopt;
+    if (stopped_ || killed_ || MonotonicSeconds() < wait_until_) return std::nullopt;
     Send(0, kRequest);
     for (;;) {
       if (std::optional<Message> m = Poll(0, MPI_ANY_TAG)) {
@@ -181,7 +176,7 @@ class RemoteQueue final : public RunQueue {
           return std::nullopt;
         }
         if (m->tag == kWait) {
-          wait_until_ = Seconds() + 0.05;
+          wait_until_ = MonotonicSeconds() + 0.05;
           return std::nullopt;
         }
         if (m->tag == kKill) killed_ = true;

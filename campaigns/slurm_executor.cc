@@ -32,11 +32,6 @@ namespace rotorsweep::campaigns {
 namespace fs = std::filesystem;
 namespace {
 
-double Seconds() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
 struct ProgramResult {
   int rc = -1;
   std::string out, err;
@@ -268,7 +263,7 @@ class SlurmExecutor final : public Executor {
         Cancel(true);
         cancelled_pending = true;
       }
-      const double now = Seconds();
+      const double now = MonotonicSeconds();
       if (stop == StopLevel::kNone) {
         while (const std::optional<RunTask> t = queue.Next()) {
           if (batch.empty()) batch_since = now;
@@ -498,7 +493,7 @@ exec "$exe" slurm-task "$out" --items "$items" --fragment "$fragment" --host "$h
     std::set<std::pair<std::string, int>> alive;
     for (const auto& q : *entries) alive.insert({q.job, q.task});
     ReadFragments(queue);  // what finished before it left the queue
-    const double now = Seconds();
+    const double now = MonotonicSeconds();
     std::vector<std::int64_t> lost;
     for (auto& [run, o] : outstanding_) {
       if (alive.count({o.job, o.array_task})) {

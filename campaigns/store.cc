@@ -99,6 +99,11 @@ double UnixNow() {
   return duration<double>(system_clock::now().time_since_epoch()).count();
 }
 
+double MonotonicSeconds() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
 bool CheckDirectory(const fs::path& dir, const std::string& hash) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) {

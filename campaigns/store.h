@@ -146,5 +146,7 @@ CampaignStatus ReadStatus(const FrozenCampaign& frozen, const dispersions::RunPl
 
 /// Unix time now, seconds.
 double UnixNow();
+/// Seconds on the monotonic clock (steady_clock): for durations, timeouts and deadlines.
+double MonotonicSeconds();
 
 }  // namespace rotorsweep::campaigns

@@ -28,11 +28,6 @@ void OnInterrupt(int) {
   }
 }
 
-double Seconds() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
 std::string Clock(double seconds) {
   if (!(seconds >= 0) || seconds > 359999) return "--:--";
   const long s = std::lround(seconds);
@@ -47,7 +42,7 @@ class CampaignQueue final : public RunQueue {
                 bool live, double plain_interval)
       : frozen_(frozen), journal_(journal), totals_(totals), pending_(std::move(to_run)),
         retries_(retries), retry_on_(std::move(retry_on)), live_(live),
-        plain_interval_(plain_interval), start_(Seconds()), last_plain_(start_) {}
+        plain_interval_(plain_interval), start_(MonotonicSeconds()), last_plain_(start_) {}
 
   std::optional<RunTask> Next() override {
     if (pending_.empty() || stop() != StopLevel::kNone) return std::nullopt;
@@ -121,7 +116,7 @@ class CampaignQueue final : public RunQueue {
   void Tick(int running) override {
     journal_.SyncIfOlder(1.0);
     running_ = running;
-    const double now = Seconds();
+    const double now = MonotonicSeconds();
     if (live_ || now - last_plain_ >= plain_interval_) {
       last_plain_ = now;
       PrintProgress(now, false);
@@ -228,7 +223,7 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const dispersions::RunPla
   const double timeout = execution.value("timeout", 600.0);
 
   SignalGuard signals;
-  const double t0 = Seconds();
+  const double t0 = MonotonicSeconds();
   CampaignQueue queue(frozen, journal, totals, to_run, retries, retry_on, live, options.plain_interval);
   {
     std::vector<nlohmann::json> events;
@@ -259,9 +254,9 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const dispersions::RunPla
     std::unique_ptr<Executor> executor =
         options.backend == "local" ? MakeLocalExecutor(local) : options.make_executor(local);
     executor->Drive(queue);
-    queue.PrintProgress(Seconds(), true);
+    queue.PrintProgress(MonotonicSeconds(), true);
   }
-  totals.wall = Seconds() - t0;
+  totals.wall = MonotonicSeconds() - t0;
   totals.interrupted = g_interrupts > 0;
   totals.missing = queue.leftover();
   const char* reason = totals.interrupted        ? "interrupted"
