@@ -5,7 +5,8 @@
 //   2. CPU time per simulated second against blades × elements (blade-resolved, a hover);
 //   3. azimuth-step convergence of the blade-resolved RK4 (landing point, touchdown speed, energy);
 //   4. peak resident memory of one `rotorsweep sim` child process (getrusage ru_maxrss);
-//   5. heap allocations during Run() for a 10 s and a 20 s flight (a counting operator new);
+//   5. heap allocations during Run() for a 10 s and a 20 s flight (tests/support/allocation_counter.h:
+//      C++ and C allocations alike);
 //   6. the integrators on the whole Flight-59 flight, azimuth-averaged: CPU, steps, evaluations
 //      and the landing against rk4.
 // Usage: sim_bench [section...]   sections: rtf blades azimuth memory alloc integrators (default: all)
@@ -14,7 +15,6 @@
 #include <sys/wait.h>
 #include <time.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,28 +28,9 @@
 
 #include "core/scenario/build.h"
 #include "core/sim/simulator.h"
+#include "tests/support/allocation_counter.h"
 
 extern char** environ;
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Counting global allocation functions (the bench is its own program, so this is safe).
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -88,11 +69,11 @@ Timed Fly(const std::vector<std::string>& sets) {
   const scenario::LoadedScenario loaded = scenario::LoadScenario({kFlight59}, sets);
   sim::Simulator s(loaded.model);
   Timed t;
-  const long a0 = g_allocations.load();
+  const long a0 = test::HeapAllocations();
   const double c0 = ThreadCpu();
   t.status = s.Run();
   t.cpu = ThreadCpu() - c0;
-  t.allocations = g_allocations.load() - a0;
+  t.allocations = test::HeapAllocations() - a0;
   t.summary = s.Summary();
   return t;
 }
@@ -240,7 +221,7 @@ void PeakMemory() {
 }
 
 void Allocations() {
-  std::printf("\n5. Heap allocations (operator new calls) during Run(): 10 s vs 20 s flights\n");
+  std::printf("\n5. Heap allocations (malloc-family calls, C++ and C) during Run(): 10 s vs 20 s flights\n");
   for (const char* mode : {"blade_resolved", "azimuth_averaged"}) {
     for (const char* integ : {"rk4", "cvode_adams"}) {
       long counts[2] = {0, 0};

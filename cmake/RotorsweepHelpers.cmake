@@ -1,6 +1,9 @@
-# Warnings for every rotorsweep target; the build is kept free of them.
+# Warnings for every rotorsweep target; the build is kept free of them. A warning in the project's
+# own code (not in third-party headers, which are included as system headers) fails the build, as
+# it does in CI (`make test`); -DRS_WERROR=OFF for a compiler newer than the one CI uses.
+option(RS_WERROR "Treat warnings in rotorsweep's own code as errors" ON)
 add_library(rs_warnings INTERFACE)
-target_compile_options(rs_warnings INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(rs_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${RS_WERROR}>:-Werror>)
 
 # rs_library(NAME SOURCES... [PUBLIC_LINK ...] [PRIVATE_LINK ...])
 # One static library per folder; include paths are rooted at the repository top so headers read

@@ -50,7 +50,9 @@ void WindModel::Validate() const {
                                   std::to_string(profile.east.size()) + ")");
     }
     for (std::size_t i = 0; i < n; ++i) {
-      const std::string idx = "[" + std::to_string(i) + "]";
+      std::string idx = "[";  // appended, not "[" + s: GCC 12 misreports that form (-Wrestrict, PR105651)
+      idx += std::to_string(i);
+      idx += ']';
       Require(std::isfinite(profile.height[i]) && (i == 0 || profile.height[i] > profile.height[i - 1]),
               "profile.height" + idx, profile.height[i], "must be finite and strictly increasing");
       Require(std::isfinite(profile.north[i]), "profile.north" + idx, profile.north[i], "must be finite");

@@ -1,28 +1,14 @@
 // Guards the "per-step functions allocate nothing" rule of the Model/Data split (STYLE.md 1):
-// global operator new is counted while a scope is armed.
+// every heap allocation of this test executable is counted (tests/support/allocation_counter.h).
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cmath>
 
 #include "core/environment/atmosphere.h"
 #include "core/environment/contact.h"
 #include "core/environment/terrain.h"
 #include "core/environment/wind.h"
-
-namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_armed.load()) ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.h"
 
 using namespace rotorsweep::environment;
 
@@ -44,8 +30,7 @@ TEST_CASE("per-step environment evaluation allocates nothing (atmosphere tables,
   const TerrainModel terrain({PlaneTerrain{0.0, 0.1, 0.3}, SinusoidTerrain{0.2, 4.0, 0.0, 0.0}, g});
   const ContactModel contact;
   double sink = 0;
-  g_allocations = 0;
-  g_armed = true;
+  const rotorsweep::test::AllocationScope allocations;
   for (int k = 0; k < 100; ++k) {
     sink += CalcAtmosphere(atm, 50.0 + k).density + CalcAtmosphere(atm_p, 50.0 + k).pressure;
     StepTurbulence(wm, wd, 3.0, 5.0);
@@ -54,7 +39,7 @@ TEST_CASE("per-step environment evaluation allocates nothing (atmosphere tables,
     sink += CalcFootContact(contact, terrain, Eigen::Vector3d(0.5, 0.5, 0.0), Eigen::Vector3d(0.1, 0, 0.2))
                 .force_W.norm();
   }
-  g_armed = false;
-  CHECK(g_allocations.load() == 0);
+  const long n = allocations.Count();
+  CHECK(n == 0);
   CHECK(std::isfinite(sink));
 }

@@ -1,28 +1,12 @@
-// The per-tick GNC functions allocate nothing (STYLE.md, Model/Data): global operator new is
-// replaced in this test executable and counted while the tick functions run.
-#include <atomic>
-#include <cstdlib>
-#include <new>
+// The per-tick GNC functions allocate nothing (STYLE.md, Model/Data): every heap allocation of this
+// test executable is counted (tests/support/allocation_counter.h) while the tick functions run.
+#include <cstdint>
 
 #include <catch2/catch.hpp>
 
 #include "core/gnc/mixer.h"
 #include "tests/core/gnc/test_support.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.h"
 
 namespace rotorsweep::gnc {
 namespace {
@@ -70,7 +54,7 @@ TEST_CASE("gnc: StepNavError, SampleNavNoise, CalcEstimatedState, StepFlightPlan
   ResetFlightPlan(plan, fp, est);
 
   int saturated_calls = 0;
-  const long before = g_allocations.load();
+  const rotorsweep::test::AllocationScope allocations;
   for (std::int64_t k = 0; k < 20000; ++k) {
     const double dt = 0.002;
     // A crude kinematic truth that climbs: enough to pass through every mode.
@@ -87,8 +71,8 @@ TEST_CASE("gnc: StepNavError, SampleNavNoise, CalcEstimatedState, StepFlightPlan
     CalcMix(mixer, mix, Eigen::Vector4d(5.0, 0.5 + 1e-4 * static_cast<double>(k % 7), -2.0, 3.0));
     saturated_calls += mix.saturated ? 1 : 0;
   }
-  const long after = g_allocations.load();
-  CHECK(after - before == 0);
+  const long n = allocations.Count();
+  CHECK(n == 0);
   CHECK(saturated_calls == 20000);
   CHECK(fp.num_faults == 1);  // the loop really went through the fault path
 }

@@ -1,4 +1,4 @@
-rs_test(rs_output_signals_test SOURCES signals_test.cc LINK rs_output)
+rs_test(rs_output_signals_test SOURCES signals_test.cc LINK rs_output rs_allocation_counter)
 rs_test(rs_output_run_file_test SOURCES run_file_test.cc LINK rs_output hdf5::hdf5 Threads::Threads)
 
 # h5py interoperability (skipped loudly without RS_PYTHON).

@@ -1,58 +1,12 @@
 // Signal table (registration, uniqueness, glob selection) and Logger (capacity, no allocation).
 #include "core/output/signals.h"
 
-#include <atomic>
 #include <catch2/catch.hpp>
-#include <cstdlib>
-#include <new>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-// Allocation counter: every global operator new in this test binary goes through here; counting
-// is switched on only around the code under test.
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void* CountedAlloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-
-struct AllocationCount {
-  AllocationCount() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  long Stop() {
-    g_counting = false;
-    return g_allocations.load();
-  }
-};
-}  // namespace
-
-void* operator new(std::size_t n) { return CountedAlloc(n); }
-void* operator new[](std::size_t n) { return CountedAlloc(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return CountedAlloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return CountedAlloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.h"
 
 namespace rotorsweep::output {
 namespace {
@@ -203,18 +157,18 @@ TEST_CASE("Logger: past capacity rows are dropped and counted, the first rows ke
   CHECK_THROWS_WITH(Logger(t, {42}, {.capacity_rows = 1}), Catch::Contains("not in the table"));
 }
 
-TEST_CASE("Logger: Record, AddEvent and CountWarning allocate nothing (counted global new)") {
+TEST_CASE("Logger: Record, AddEvent and CountWarning allocate nothing (counted heap allocations)") {
   FakeData d;
   SignalTable t = MakeTable(d);
   Logger log(t, t.Select({"*"}), {.capacity_rows = 1000, .event_capacity = 4},
              {"touchdown", "mode_change"}, {"inflow_not_converged"});
   {
     // The counter itself must see allocations, or the zero below would prove nothing.
-    AllocationCount count;
+    const test::AllocationScope count;
     std::vector<double> v(16);
-    CHECK(count.Stop() >= 1);
+    CHECK(count.Count() >= 1);
   }
-  AllocationCount count;
+  const test::AllocationScope count;
   for (int k = 0; k < 1500; ++k) {  // past capacity too
     d.p_WB[2] = -0.01 * k;
     d.thrust[3] = k;
@@ -222,7 +176,7 @@ TEST_CASE("Logger: Record, AddEvent and CountWarning allocate nothing (counted g
     if (k % 100 == 0) log.AddEvent(0.002 * k, k % 2);
     if (k % 7 == 0) log.CountWarning(0.002 * k, 0);
   }
-  const long allocations = count.Stop();
+  const long allocations = count.Count();
   CHECK(allocations == 0);
   CHECK(log.rows() == 1000);
   CHECK(log.dropped_rows() == 500);

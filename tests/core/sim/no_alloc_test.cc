@@ -1,58 +1,15 @@
 // No heap allocation per step (issue #3 "Performance"; STYLE.md Model/Data split): this test is
-// its own executable and replaces malloc, calloc, realloc and the aligned allocators (glibc's
-// __libc_* underneath), so it counts C++ operator new (which calls malloc) and the C allocations
-// of SUNDIALS alike, during Simulator::Run() for a 10 s and a 20 s flight of the same scenario.
+// its own executable and links tests/support/allocation_counter.h, which counts C++ operator new
+// and the C allocations of SUNDIALS alike, during Simulator::Run() for a 10 s and a 20 s flight of the same scenario.
 // Whatever Run() allocates once (first tick, end of run) is the same for both; a per-step
 // allocation makes the 20 s count larger.
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cerrno>
-#include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "tests/core/sim/sim_test_support.h"
-
-namespace {
-std::atomic<long> g_news{0};
-}  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t k, std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(k, n);
-}
-void* realloc(void* p, std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(a, n);
-}
-void* memalign(std::size_t a, std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** out, std::size_t a, std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  void* p = __libc_memalign(a, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-void free(void* p) { __libc_free(p); }
-}
+#include "tests/support/allocation_counter.h"
 
 namespace rotorsweep::sim::test {
 namespace {
@@ -60,9 +17,9 @@ namespace {
 long AllocationsDuringRun(const std::vector<std::string>& sets) {
   const scenario::LoadedScenario loaded = scenario::LoadScenario({Template("ingenuity_flight59")}, sets);
   Simulator s(loaded.model);
-  const long before = g_news.load();
+  const rotorsweep::test::AllocationScope allocations;
   const SimStatus st = s.Run();
-  const long n = g_news.load() - before;
+  const long n = allocations.Count();
   INFO(st.message);
   CHECK(st.time > 9.0);
   return n;
