@@ -293,8 +293,14 @@ void FsyncPath(const fs::path& p, bool directory) {
 }
 
 // Writes `image` to a new file `p` in 64 KiB pieces, every write checked; fsync when asked.
+// The temporary name is created afresh (O_EXCL | O_NOFOLLOW): whatever already holds it — a
+// leftover of a killed writer whose pid came back, or a link planted to make us overwrite its
+// target — is unlinked first (unlinking a link removes the link, never its target), and a name
+// that reappears in between is an error, not a file written through.
 void WriteFileImage(const fs::path& p, const std::vector<unsigned char>& image, bool sync) {
-  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  constexpr int kFlags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+  int fd = ::open(p.c_str(), kFlags, 0644);
+  if (fd < 0 && errno == EEXIST && ::unlink(p.c_str()) == 0) fd = ::open(p.c_str(), kFlags, 0644);
   if (fd < 0) throw std::system_error(errno, std::generic_category(), "run file: creating " + p.string());
   std::size_t done = 0;
   int err = 0;

@@ -15,6 +15,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 #include <thread>
 
 // Fault injection for the run-file writer's test: this executable's pwrite() interposes libc's for
@@ -275,6 +277,29 @@ TEST_CASE("Run file: any one failed write (disk full) is an error, never a final
   // The writer is usable again at once (nothing of the failed files is left open in HDF5).
   RunFileWriter().Write(dir / "again.h5", f.content);
   CHECK(ReadRunFile(dir / "again.h5").scenario_json == f.content.scenario_json);
+}
+
+TEST_CASE("Run file: a link or a leftover at the temporary name is replaced, never written through "
+          "(issue 15 item 2)") {
+  const fs::path dir = FreshDir("tmp_link");
+  Fixture f;
+  const fs::path victim = dir / "victim.txt";
+  { std::ofstream(victim) << "keep me"; }
+  const fs::path final_path = dir / "000003.h5";
+  const fs::path tmp = TemporaryRunFilePath(final_path, static_cast<long>(::getpid()));
+  fs::create_symlink(victim, tmp);
+  RunFileWriter().Write(final_path, f.content);
+  std::ifstream in(victim);
+  const std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(kept == "keep me");
+  CHECK_FALSE(fs::is_symlink(final_path));
+  CHECK(ReadRunFile(final_path).scenario_json == f.content.scenario_json);
+  CHECK_FALSE(fs::exists(fs::symlink_status(tmp)));
+  // A stale regular file of a killed writer with the same pid is replaced too.
+  { std::ofstream(tmp) << "half a file"; }
+  RunFileWriter().Write(final_path, f.content);
+  CHECK(ReadRunFile(final_path).scenario_json == f.content.scenario_json);
+  CHECK_FALSE(fs::exists(tmp));
 }
 
 TEST_CASE("Run file: temporary names are recognised and never probed as a finished run") {
