@@ -13,7 +13,8 @@
 A fingerprint is the SHA-256 of a file's content in canonical form: every HDF5 dataset (its type,
 shape and raw bytes) and every attribute; every JSON value; every CSV line. Only the provenance that
 must differ between two builds or two folders is left out: the tool version and git revision, wall
-times and timestamps, and the absolute output folder (replaced by "$OUT"). Everything a run
+times and timestamps, the absolute output folder and repository (replaced by "$OUT" and "$REPO"),
+and the campaign hash (a digest of campaign.json, which is fingerprinted with its paths replaced). Everything a run
 computed is in, bit for bit: a changed last digit of one sample changes the fingerprint.
 
 Needs h5py: run it with the interpreter that imports it (Debian's /usr/bin/python3).
@@ -40,11 +41,14 @@ VOLATILE_KEYS = {
     "tool_version", "git_revision", "wall_time", "campaign_created", "reduced_at",
     "campaign_git_revision", "reduce_git_revision", "campaign_tool_version", "reduce_tool_version",
     "created", "started", "finished", "time_utc",
+    # The campaign hash covers the normalised campaign, which names its table files by absolute
+    # path: it differs between two checkouts. Its input, campaign.json, is fingerprinted itself.
+    "campaign_hash", "hash",
 }
 
 
 def canonical_text(text, out):
-    return text.replace(str(out), "$OUT")
+    return text.replace(str(out), "$OUT").replace(str(REPO), "$REPO")
 
 
 def hash_h5(path, out):
