@@ -1,7 +1,7 @@
 # MPI backend (issue 6). MPI is kept out of `rotorsweep` itself: linking libmpi adds several ms to
 # every process start and every run starts a `rotorsweep worker` (docs/performance.md, Cluster).
-# `rotorsweep --backend mpi` execs the launcher `rotorsweep-mpi`, built beside it.
-# Included from campaigns/CMakeLists.txt.
+# `rotorsweep --backend mpi` execs the launcher `rotorsweep-mpi`, built beside it (cli/CMakeLists.txt:
+# its main is cli/mpi_main.cc). Included from campaigns/CMakeLists.txt.
 target_sources(rs_campaigns PRIVATE ${CMAKE_CURRENT_LIST_DIR}/mpi_launch.cc)
 
 find_package(MPI COMPONENTS C)
@@ -14,10 +14,5 @@ rs_library(rs_campaigns_mpi
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpi_executor.cc
   PUBLIC_LINK rs_campaigns
   PRIVATE_LINK MPI::MPI_C fmt::fmt nlohmann_json::nlohmann_json)
-add_executable(rotorsweep-mpi ${CMAKE_CURRENT_LIST_DIR}/mpi_main.cc)
-# rs_cli is defined later (cli/); CMake resolves the name at generate time.
-target_link_libraries(rotorsweep-mpi PRIVATE rs_campaigns_mpi rs_cli MPI::MPI_C rs_warnings)
 # The C API only: Open MPI's mpi.h would pull in its deprecated C++ bindings from C++ sources.
 target_compile_definitions(rs_campaigns_mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
-target_compile_definitions(rotorsweep-mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
-set_target_properties(rotorsweep-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/cli)

@@ -1,5 +1,6 @@
 #pragma once
-// The MPI executor (issue 6), used only by the rotorsweep-mpi launcher (campaigns/mpi_launch.h).
+// The MPI executor (issue 6), used only by the rotorsweep-mpi launcher (cli/mpi_main.cc;
+// campaigns/mpi_launch.h).
 //
 //   mpirun -n K rotorsweep run campaign.json --out OUT --backend mpi
 //
@@ -23,7 +24,7 @@
 // aborts the whole mpirun: that is MPI's rule; the runs already written stay, resume does the rest.
 #include <memory>
 
-#include "campaigns/mpi_launch.h"
+#include "campaigns/executor.h"
 
 namespace rotorsweep::campaigns {
 

@@ -1,4 +1,4 @@
-// --backend mpi without MPI in rotorsweep: the factory hook and the execv into rotorsweep-mpi.
+// --backend mpi without MPI in rotorsweep: the execv into rotorsweep-mpi.
 #include "campaigns/mpi_launch.h"
 
 #include <unistd.h>
@@ -13,17 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "campaigns/executor.h"
+
 namespace rotorsweep::campaigns {
-namespace {
-ExecutorFactory& Factory() {
-  static ExecutorFactory factory;
-  return factory;
-}
-}  // namespace
-
-void SetMpiExecutorFactory(ExecutorFactory factory) { Factory() = std::move(factory); }
-
-const ExecutorFactory& MpiExecutorFactory() { return Factory(); }
 
 void ExecMpiLauncher() {
   const std::filesystem::path self = SelfExecutable();

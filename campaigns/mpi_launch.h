@@ -9,26 +9,12 @@
 //   mpirun -n K rotorsweep run campaign.json --out OUT --backend mpi
 //     each rank starts the plain rotorsweep, which sees --backend mpi and execv()s
 //     rotorsweep-mpi with the same arguments (same pid, so mpirun still tracks the rank);
-//     rotorsweep-mpi calls MPI_Init; rank 0 runs the ordinary command line with the MPI executor
-//     (campaigns/mpi_executor.h), the other ranks serve runs.
+//     rotorsweep-mpi (cli/mpi_main.cc) calls MPI_Init; rank 0 runs the ordinary command line
+//     (cli::Main) with the MPI executor (campaigns/mpi_executor.h) passed in, the other ranks
+//     serve runs.
 //
-// The factory below is how rotorsweep-mpi hands its executor to the supervisor: set before the
-// command line runs, empty in the plain rotorsweep.
-#include <functional>
-#include <memory>
-
-#include "campaigns/executor.h"
-
+// The plain rotorsweep is given no MPI executor, so `--backend mpi` there means: exec the launcher.
 namespace rotorsweep::campaigns {
-
-/// As SuperviseOptions::make_executor: built from the local executor's options (worker command,
-/// worker count, per-attempt timeout).
-using ExecutorFactory = std::function<std::unique_ptr<Executor>(const LocalExecutorOptions&)>;
-
-/// Set by rotorsweep-mpi on rank 0 before it runs the command line.
-void SetMpiExecutorFactory(ExecutorFactory factory);
-/// The factory set above, or an empty function.
-const ExecutorFactory& MpiExecutorFactory();
 
 /// Replaces this process by `rotorsweep-mpi` (beside /proc/self/exe) with this process's own
 /// arguments (/proc/self/cmdline). Returns only by throwing std::runtime_error (launcher missing

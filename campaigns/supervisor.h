@@ -17,6 +17,7 @@
 #include <string>
 
 #include "campaigns/executor.h"
+#include "campaigns/executor_factory.h"
 #include "campaigns/store.h"
 
 namespace rotorsweep::campaigns {
@@ -26,7 +27,7 @@ struct SuperviseOptions {
   std::string backend = "local"; // "local", or a backend that make_executor builds
   // Builds the executor of a backend other than "local" (issue 6 plugs slurm and mpi in here):
   // it gets the same worker command, worker count and per-run timeout as the local executor.
-  std::function<std::unique_ptr<Executor>(const LocalExecutorOptions&)> make_executor;
+  ExecutorFactory make_executor;
   std::string executable;        // "" = this executable
   // Local backend: "pool" (W workers forked from the supervisor, the campaign already loaded, each
   // doing runs in turn), "fork" (each attempt forked from the supervisor) or "spawn" (each attempt

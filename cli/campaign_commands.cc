@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "campaigns/campaign_schema.h"
+#include "campaigns/executor.h"
 #include "campaigns/mpi_launch.h"
 #include "campaigns/print_stderr.h"
 #include "campaigns/slurm_executor.h"
@@ -87,9 +88,10 @@ void CheckBackendOptions(const CampaignOptions& o, const fs::path& dir, bool res
   throw std::invalid_argument("--backend slurm: " + text);
 }
 
-// --backend mpi in the plain rotorsweep: become the MPI launcher (campaigns/mpi_launch.h).
-void EnterMpiIfAsked(const std::string& backend) {
-  if (backend == "mpi" && !campaigns::MpiExecutorFactory()) campaigns::ExecMpiLauncher();
+// --backend mpi in the plain rotorsweep (no MPI executor given): become the MPI launcher
+// (campaigns/mpi_launch.h).
+void EnterMpiIfAsked(const CampaignOptions& options) {
+  if (options.backend == "mpi" && !options.mpi_executor) campaigns::ExecMpiLauncher();
 }
 
 int Supervise(const campaigns::ClaimedCampaign& claimed, const dispersions::RunPlan& plan,
@@ -111,7 +113,7 @@ int Supervise(const campaigns::ClaimedCampaign& claimed, const dispersions::RunP
       return campaigns::MakeSlurmExecutor(s);
     };
   }
-  if (so.backend == "mpi") so.make_executor = campaigns::MpiExecutorFactory();
+  if (so.backend == "mpi") so.make_executor = options.mpi_executor;
   so.resumed = resumed;
   so.launch = options.launch;
   so.progress = options.progress == "live" ? 1 : options.progress == "plain" ? 0 : -1;
@@ -218,7 +220,7 @@ int Sample(const CampaignOptions& options) {
 int RunCampaign(const CampaignOptions& options) {
   return Guarded("run", [&] {
     if (options.dir.empty()) throw std::invalid_argument("--out DIR is required");
-    EnterMpiIfAsked(options.backend);
+    EnterMpiIfAsked(options);
     const campaigns::LoadedCampaign loaded = campaigns::LoadCampaign(options.files, options.sets);
     CheckBackendOptions(options, options.dir, false);
     const campaigns::ClaimedCampaign claimed = campaigns::ClaimCampaignDirectory(options.dir, loaded);
@@ -230,7 +232,7 @@ int RunCampaign(const CampaignOptions& options) {
 
 int Resume(const CampaignOptions& options) {
   return Guarded("resume", [&] {
-    EnterMpiIfAsked(options.backend);
+    EnterMpiIfAsked(options);
     CheckBackendOptions(options, options.dir, true);
     const campaigns::ClaimedCampaign claimed = campaigns::ReclaimCampaignDirectory(options.dir);
     const dispersions::RunPlan plan =

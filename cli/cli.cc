@@ -193,7 +193,7 @@ void AddCampaignCommands(CLI::App& app, CampaignOptions& c, std::function<void()
 
 }  // namespace
 
-int Main(int argc, char** argv) {
+int Main(int argc, char** argv, const campaigns::ExecutorFactory& mpi_executor) {
   CLI::App app{
       "rotorsweep: Monte Carlo and trade studies for rotorcraft.\n"
       "Exit codes: 0 ok, 2 bad input, 3 runs failed or simulation diverged, 4 requirement "
@@ -220,6 +220,7 @@ int Main(int argc, char** argv) {
   lin->add_option("-o,--out", analysis.out, "Write A, B, names and eigenvalues as JSON");
   lin->callback([&] { action = [&] { code = Linearize(analysis); }; });
   CampaignOptions campaign;
+  campaign.mpi_executor = mpi_executor;
   AddCampaignCommands(app, campaign, action, code);
   ReduceCommandOptions reduce;
   AddReduceCommands(app, reduce, action, code);

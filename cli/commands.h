@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "campaigns/executor_factory.h"
+
 namespace rotorsweep::cli {
 
 // Which schema a configuration file is read against.
@@ -52,6 +54,8 @@ struct CampaignOptions {
   int workers = 0;                 // 0: the campaign's execution.workers (0 there: every core)
   std::string backend = "local";   // local | slurm | mpi (docs/cluster.md)
   bool backend_given = false;      // --backend given (resume: otherwise the campaign's last backend)
+  // --backend mpi: the MPI executor (rotorsweep-mpi, rank 0); empty: exec rotorsweep-mpi
+  campaigns::ExecutorFactory mpi_executor;
   // --backend slurm (campaigns/slurm_executor.h); "" / -1: not given (defaults, or as stored)
   std::string slurm_partition, slurm_account, slurm_time, slurm_mem, slurm_extra;
   int runs_per_task = -1;

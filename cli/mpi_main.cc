@@ -1,6 +1,7 @@
 // rotorsweep-mpi: the MPI launcher behind `mpirun -n K rotorsweep run ... --backend mpi`
-// (campaigns/mpi_launch.h). Rank 0 runs the ordinary command line with the MPI executor; the
-// other ranks serve runs until rank 0 releases them.
+// (campaigns/mpi_launch.h). Rank 0 runs the ordinary command line with the MPI executor passed
+// in; the other ranks serve runs until rank 0 releases them. Lives in cli/, above both: campaigns/
+// never calls up into the command line.
 #include <mpi.h>
 #include <signal.h>
 
@@ -19,11 +20,10 @@ int main(int argc, char** argv) {
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   int code = 0;
   if (rank == 0) {
-    rotorsweep::campaigns::SetMpiExecutorFactory(
-        [](const rotorsweep::campaigns::LocalExecutorOptions& setup) {
-          return rotorsweep::campaigns::MakeMpiExecutor(setup);
-        });
-    code = rotorsweep::cli::Main(argc, argv);
+    code = rotorsweep::cli::Main(argc, argv,
+                                 [](const rotorsweep::campaigns::LocalExecutorOptions& setup) {
+                                   return rotorsweep::campaigns::MakeMpiExecutor(setup);
+                                 });
     rotorsweep::campaigns::MpiReleaseServers();
   } else {
     code = rotorsweep::campaigns::MpiServeRuns();
