@@ -2,7 +2,7 @@
 # (docs/campaigns.md). SHA-256 comes from OpenSSL's libcrypto (Debian libssl-dev).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 rs_library(rs_campaigns
-  SOURCES sha256.cc campaign_schema.cc store.cc worker.cc executor.cc supervisor.cc
+  SOURCES sha256.cc campaign_spec.cc campaign_schema.cc store.cc worker.cc executor.cc supervisor.cc
   PUBLIC_LINK rs_config rs_scenario rs_sim rs_output rs_dispersions nlohmann_json::nlohmann_json
   PRIVATE_LINK rs_version OpenSSL::Crypto fmt::fmt)
 # Cluster backends (issue 6) add their sources here when present.

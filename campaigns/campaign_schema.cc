@@ -184,8 +184,23 @@ std::string CampaignHash(const nlohmann::json& normalized_campaign) {
   return Sha256Hex(normalized_campaign.dump());
 }
 
+PlannedCampaign PlanCampaign(const nlohmann::json& normalized_campaign, const std::string& file) {
+  // Where a frozen campaign's JSON becomes fields: a document not in the form the schema
+  // normalises is refused with the file's name, as a bad campaign file is.
+  try {
+    PlannedCampaign planned;
+    planned.spec = ReadCampaignSpec(normalized_campaign);
+    planned.plan = dispersions::MakeRunPlan(planned.spec.plan, normalized_campaign.at("scenario"), file);
+    return planned;
+  } catch (const nlohmann::json::exception& e) {
+    throw config::ConfigErrors({config::ConfigError{
+        file, "", fmt::format("malformed campaign sections (validate the campaign with the campaign "
+                              "schema first): {}", e.what())}});
+  }
+}
+
 dispersions::RunPlan PlanOf(const nlohmann::json& normalized_campaign, const std::string& file) {
-  return dispersions::MakeRunPlan(normalized_campaign, normalized_campaign.at("scenario"), file);
+  return PlanCampaign(normalized_campaign, file).plan;
 }
 
 LoadedCampaign LoadCampaign(const std::vector<std::string>& files,
@@ -244,21 +259,23 @@ LoadedCampaign LoadCampaign(const std::vector<std::string>& files,
   } catch (const std::exception& e) {
     throw config::ConfigErrors({{file, "/scenario", e.what()}});
   }
+  loaded.spec = ReadCampaignSpec(loaded.campaign);
   // The run table is built in memory: refuse a count that cannot be (the trade and grid limit).
-  const nlohmann::json& sampling = loaded.campaign.at("sampling");
-  const std::string method = sampling.value("method", "");
-  if ((method == "monte_carlo" || method == "latin_hypercube" || method == "sobol") &&
-      sampling.value("runs", std::int64_t{0}) > kMaxRuns) {
+  const dispersions::SamplingSpec& sampling = loaded.spec.plan.sampling;
+  const bool counted = sampling.method == dispersions::SamplingMethod::kMonteCarlo ||
+                       sampling.method == dispersions::SamplingMethod::kLatinHypercube ||
+                       sampling.method == dispersions::SamplingMethod::kSobol;
+  if (counted && sampling.runs > kMaxRuns) {
     throw config::ConfigErrors({{doc.origins.Lookup("/sampling/runs"), "/sampling/runs",
                                  fmt::format("must be <= {} (1e8 runs), got {}", kMaxRuns,
-                                             sampling.value("runs", std::int64_t{0}))}});
+                                             sampling.runs)}});
   }
   try {
-    loaded.plan = PlanOf(loaded.campaign, file);
+    loaded.plan = dispersions::MakeRunPlan(loaded.spec.plan, loaded.campaign.at("scenario"), file);
   } catch (const std::bad_alloc&) {
     throw config::ConfigErrors({{doc.origins.Lookup("/sampling/runs"), "/sampling/runs",
                                  fmt::format("not enough memory for the run table of {} runs",
-                                             sampling.value("runs", std::int64_t{0}))}});
+                                             sampling.runs)}});
   }
   loaded.hash = CampaignHash(loaded.campaign);
   return loaded;

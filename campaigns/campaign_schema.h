@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "campaigns/campaign_spec.h"
 #include "core/config/schema.h"
 #include "dispersions/plan.h"
 
@@ -26,8 +27,15 @@ const config::Schema& CampaignSchema();
 struct LoadedCampaign {
   nlohmann::json campaign;   // normalized; /scenario is the resolved scenario, overrides applied
   std::string hash;          // CampaignHash(campaign)
+  CampaignSpec spec;         // ReadCampaignSpec(campaign)
   dispersions::RunPlan plan; // the run table (MakeRunPlan): validates every dispersion
   std::string file;          // the campaign file's name as given (first of `files`)
+};
+
+/// A normalized campaign's typed settings and the run plan made from them.
+struct PlannedCampaign {
+  CampaignSpec spec;
+  dispersions::RunPlan plan;
 };
 
 /// SHA-256 hex of campaign.dump().
@@ -41,7 +49,12 @@ std::string CampaignHash(const nlohmann::json& normalized_campaign);
 LoadedCampaign LoadCampaign(const std::vector<std::string>& files,
                             const std::vector<std::string>& sets = {});
 
-/// Rebuilds the plan of an already normalized campaign (a frozen campaign.json).
+/// The settings and plan of an already normalized campaign (a frozen campaign.json, named `file`
+/// in errors). Throws config::ConfigErrors as MakeRunPlan does, and naming `file` when the
+/// campaign is not in the normalized form (a campaign.json edited with its hash recomputed).
+PlannedCampaign PlanCampaign(const nlohmann::json& normalized_campaign, const std::string& file);
+
+/// PlanCampaign(...).plan.
 dispersions::RunPlan PlanOf(const nlohmann::json& normalized_campaign, const std::string& file);
 
 }  // namespace rotorsweep::campaigns

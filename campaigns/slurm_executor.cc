@@ -710,10 +710,10 @@ std::vector<RunTask> ParseSlurmItems(const std::string& items) {
 
 int SlurmTaskMain(const SlurmTaskOptions& o) {
   FrozenCampaign frozen;
-  dispersions::RunPlan plan;
+  PlannedCampaign planned;
   try {
     frozen = OpenCampaignDirectory(o.out_dir);
-    plan = PlanOf(frozen.campaign, (o.out_dir / "campaign.json").string());
+    planned = PlanCampaign(frozen.campaign, (o.out_dir / "campaign.json").string());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rotorsweep slurm-task: %s\n", e.what());
     return kWorkerBadCampaign;
@@ -735,8 +735,8 @@ int SlurmTaskMain(const SlurmTaskOptions& o) {
   local.workers = 1;
   local.timeout = o.timeout;
   local.reuse_children = true;
-  local.run_in_child = [&frozen, &plan](const RunTask& task) {
-    return WorkerRun(frozen, plan, task.run_id, task.attempt);
+  local.run_in_child = [&frozen, &planned](const RunTask& task) {
+    return WorkerRun(frozen, planned.spec, planned.plan, task.run_id, task.attempt);
   };
   FragmentQueue queue(o, fd);
   MakeLocalExecutor(local)->Drive(queue);

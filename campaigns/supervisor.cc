@@ -214,8 +214,8 @@ struct SignalGuard {
 
 }  // namespace
 
-CampaignTotals Supervise(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
-                         const SuperviseOptions& options) {
+CampaignTotals Supervise(const FrozenCampaign& frozen, const CampaignSpec& spec,
+                         const dispersions::RunPlan& plan, const SuperviseOptions& options) {
   if (options.backend != "local" && !options.make_executor) {
     throw std::invalid_argument(fmt::format(
         "--backend {}: not available in this build (local only; slurm and mpi: issue #6)",
@@ -223,9 +223,9 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const dispersions::RunPla
   }
   std::optional<DirectoryLock> own_lock;
   if (options.lock == nullptr) own_lock.emplace(frozen.dir);
-  const nlohmann::json execution = frozen.campaign.value("execution", nlohmann::json::object());
+  const ExecutionOptions& execution = spec.execution;
   CampaignTotals totals;
-  totals.workers = options.workers > 0 ? options.workers : execution.value("workers", 0);
+  totals.workers = options.workers > 0 ? options.workers : execution.workers;
   if (totals.workers <= 0) totals.workers = AvailableCores();
 
   std::vector<std::int64_t> ids;
@@ -243,14 +243,11 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const dispersions::RunPla
 
   Journal journal(frozen.JournalPath());
   const bool live = options.progress >= 0 ? options.progress == 1 : ::isatty(2) == 1;
-  std::set<std::string> retry_on;
-  for (const auto& k : execution.value("retry_on", nlohmann::json::array())) retry_on.insert(k.get<std::string>());
-  const int retries = execution.value("retries", 2);
-  const double timeout = execution.value("timeout", 600.0);
 
   SignalGuard signals;
   const double t0 = MonotonicSeconds();
-  CampaignQueue queue(frozen, journal, totals, to_run, retries, retry_on, live, options.plain_interval);
+  CampaignQueue queue(frozen, journal, totals, to_run, execution.retries, execution.retry_on, live,
+                      options.plain_interval);
   {
     std::vector<nlohmann::json> events;
     events.push_back({{"event", "campaign_started"}, {"runs", totals.runs}, {"to_run", totals.to_run},
@@ -267,15 +264,15 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const dispersions::RunPla
     local.command.executable = options.executable.empty() ? SelfExecutable() : options.executable;
     local.command.out_dir = frozen.dir;
     local.workers = static_cast<int>(std::min<std::int64_t>(totals.workers, totals.to_run));
-    local.timeout = timeout;
+    local.timeout = execution.timeout;
     if (options.backend == "local" && options.launch != "spawn") {
       local.reuse_children = options.launch == "pool";
-      local.run_in_child = [&frozen, &plan](const RunTask& task) {
-        return WorkerRun(frozen, plan, task.run_id, task.attempt);
+      local.run_in_child = [&frozen, &spec, &plan](const RunTask& task) {
+        return WorkerRun(frozen, spec, plan, task.run_id, task.attempt);
       };
       std::vector<std::int64_t> ids;
       for (const auto& t : to_run) ids.push_back(t.run_id);
-      WarmUpForkedRuns(frozen, plan, ids);
+      WarmUpForkedRuns(frozen, spec, plan, ids);
     }
     std::unique_ptr<Executor> executor =
         options.backend == "local" ? MakeLocalExecutor(local) : options.make_executor(local);

@@ -23,7 +23,7 @@
 namespace rotorsweep::campaigns {
 
 struct SuperviseOptions {
-  int workers = 0;               // 0: execution.workers of the campaign; still 0: every core
+  int workers = 0;               // 0: CampaignSpec::execution.workers; still 0: every core
   std::string backend = "local"; // "local", or a backend that make_executor builds
   // Builds the executor of a backend other than "local" (issue 6 plugs slurm and mpi in here):
   // it gets the same worker command, worker count and per-run timeout as the local executor.
@@ -55,9 +55,10 @@ struct CampaignTotals {
 };
 
 /// Runs every missing run of the campaign in `frozen` (the directory must exist: see
-/// CreateCampaignDirectory). Holds the directory lock. Throws StoreError for an unusable
+/// CreateCampaignDirectory) with `spec` and `plan` its settings and plan (PlannedCampaign), retries
+/// and timeout from spec.execution. Holds the directory lock. Throws StoreError for an unusable
 /// directory (bad_input) and std::invalid_argument for bad options (unknown backend).
-CampaignTotals Supervise(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
-                         const SuperviseOptions& options);
+CampaignTotals Supervise(const FrozenCampaign& frozen, const CampaignSpec& spec,
+                         const dispersions::RunPlan& plan, const SuperviseOptions& options);
 
 }  // namespace rotorsweep::campaigns

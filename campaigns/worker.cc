@@ -47,14 +47,6 @@ bool FaultRequested(const char* kind, std::int64_t run_id, int attempt) {
   return false;
 }
 
-bool KeepTimeSeries(const nlohmann::json& outputs, std::int64_t run_id, const std::string& status) {
-  const std::string mode = outputs.value("timeseries", "all");
-  if (mode == "none") return false;
-  if (mode == "failed") return status != "landed" && status != "final_time";
-  if (mode == "every") return run_id % std::max<std::int64_t>(1, outputs.value("every", 10)) == 0;
-  return true;
-}
-
 bool IsDiskFull(int err, const std::string& message) {
   return err == ENOSPC || err == EDQUOT || message.find("No space left") != std::string::npos ||
          message.find("errno = 28") != std::string::npos;
@@ -99,8 +91,8 @@ nlohmann::json RunScenario(const FrozenCampaign& frozen, const dispersions::RunP
   return config::ValidateOrThrow(scenario::ScenarioSchema(), doc);
 }
 
-RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
-                     const RunRequest& request) {
+RunResult ExecuteRun(const FrozenCampaign& frozen, const CampaignSpec& spec,
+                     const dispersions::RunPlan& plan, const RunRequest& request) {
   RunResult result;
   const bool inject = request.fault_injection;
   if (inject && FaultRequested("crash", request.run_id, request.attempt)) {
@@ -168,8 +160,7 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& p
     content.attributes.extra_strings["rerun_sets"] = sets;
   }
   // Without the time series the file still has the events and warning counters.
-  content.timeseries = KeepTimeSeries(frozen.campaign.value("outputs", nlohmann::json::object()),
-                                      request.run_id, result.status);
+  content.timeseries = spec.outputs.KeepsTimeSeries(request.run_id, result.status);
   try {
     errno = 0;
     output::RunFileWriter().Write(request.out_file, content);
@@ -182,8 +173,8 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& p
   return result;
 }
 
-void WarmUpForkedRuns(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
-                      const std::vector<std::int64_t>& run_ids) {
+void WarmUpForkedRuns(const FrozenCampaign& frozen, const CampaignSpec& spec,
+                      const dispersions::RunPlan& plan, const std::vector<std::int64_t>& run_ids) {
   if (run_ids.empty()) return;
   RunRequest request;
   request.run_id = run_ids.front();
@@ -191,7 +182,7 @@ void WarmUpForkedRuns(const FrozenCampaign& frozen, const dispersions::RunPlan& 
   request.sets = {"/simulation/final_time=0.001"};
   request.fault_injection = false;
   request.out_file = output::TemporaryRunFilePath(frozen.dir / "runs" / "warm_up.h5", ::getpid());
-  (void)ExecuteRun(frozen, plan, request);
+  (void)ExecuteRun(frozen, spec, plan, request);
   std::error_code ec;
   std::filesystem::remove(request.out_file, ec);
 }
@@ -203,24 +194,24 @@ int WorkerMain(const std::filesystem::path& out_dir, std::int64_t run_id, int at
     if (std::to_string(::getppid()) != pid) return kWorkerOrphaned;
   }
   FrozenCampaign frozen;
-  dispersions::RunPlan plan;
+  PlannedCampaign planned;
   try {
     frozen = OpenCampaignDirectory(out_dir);
-    plan = PlanOf(frozen.campaign, (out_dir / "campaign.json").string());
+    planned = PlanCampaign(frozen.campaign, (out_dir / "campaign.json").string());
   } catch (const std::exception& e) {
     PrintStderr("worker: {}\n", e.what());
     return kWorkerBadCampaign;
   }
-  return WorkerRun(frozen, plan, run_id, attempt);
+  return WorkerRun(frozen, planned.spec, planned.plan, run_id, attempt);
 }
 
-int WorkerRun(const FrozenCampaign& frozen, const dispersions::RunPlan& plan, std::int64_t run_id,
-              int attempt) {
+int WorkerRun(const FrozenCampaign& frozen, const CampaignSpec& spec,
+              const dispersions::RunPlan& plan, std::int64_t run_id, int attempt) {
   RunRequest request;
   request.run_id = run_id;
   request.attempt = attempt;
   request.out_file = frozen.RunPath(run_id);
-  const RunResult result = ExecuteRun(frozen, plan, request);
+  const RunResult result = ExecuteRun(frozen, spec, plan, request);
   const nlohmann::json line = {{"status", result.status}, {"reason", result.reason},
                                {"failure", FailureName(result.failure)},
                                {"sim_time", result.sim_time}, {"exit", result.exit_code}};

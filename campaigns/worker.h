@@ -61,24 +61,25 @@ struct RunResult {
 nlohmann::json RunScenario(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
                            std::int64_t run_id, const std::vector<std::string>& sets = {});
 
-/// Simulates one run and writes its file; never throws (every failure is a RunResult).
-RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
-                     const RunRequest& request);
+/// Simulates one run and writes its file (keeping the time series as spec.outputs says); never
+/// throws (every failure is a RunResult). `spec` and `plan`: the campaign's (PlannedCampaign).
+RunResult ExecuteRun(const FrozenCampaign& frozen, const CampaignSpec& spec,
+                     const dispersions::RunPlan& plan, const RunRequest& request);
 
 /// ExecuteRun of one attempt into the campaign directory, then the result line on stdout
 /// (kWorkerResultTag, executor.h) and a one-line reason on stderr for failures. Returns WorkerExit.
 /// The body of every worker process: `rotorsweep worker` below, and the local executor's forked
 /// children, which call it on the campaign the supervisor already holds in memory.
-int WorkerRun(const FrozenCampaign& frozen, const dispersions::RunPlan& plan, std::int64_t run_id,
-              int attempt);
+int WorkerRun(const FrozenCampaign& frozen, const CampaignSpec& spec,
+              const dispersions::RunPlan& plan, std::int64_t run_id, int attempt);
 
 /// Runs the first run of `run_ids` once in this process, shortened to one millisecond of flight and
 /// written to a temporary file that is removed again, so that everything a run initialises once
 /// per process (the HDF5 library, lazily bound symbols, the allocator's arenas, page faults of the
 /// code) is done before the local executor forks its children, which inherit it. Never throws;
 /// a run that cannot be built is left for its real attempt to report.
-void WarmUpForkedRuns(const FrozenCampaign& frozen, const dispersions::RunPlan& plan,
-                      const std::vector<std::int64_t>& run_ids);
+void WarmUpForkedRuns(const FrozenCampaign& frozen, const CampaignSpec& spec,
+                      const dispersions::RunPlan& plan, const std::vector<std::int64_t>& run_ids);
 
 /// The worker process: pdeath signal, supervisor check, load OUT, WorkerRun. Returns WorkerExit.
 int WorkerMain(const std::filesystem::path& out_dir, std::int64_t run_id, int attempt);

@@ -94,8 +94,8 @@ void EnterMpiIfAsked(const CampaignOptions& options) {
   if (options.backend == "mpi" && !options.mpi_executor) campaigns::ExecMpiLauncher();
 }
 
-int Supervise(const campaigns::ClaimedCampaign& claimed, const dispersions::RunPlan& plan,
-              const CampaignOptions& options, bool resumed) {
+int Supervise(const campaigns::ClaimedCampaign& claimed, const campaigns::CampaignSpec& spec,
+              const dispersions::RunPlan& plan, const CampaignOptions& options, bool resumed) {
   const campaigns::FrozenCampaign& frozen = claimed.frozen;
   campaigns::SuperviseOptions so;
   so.lock = claimed.lock.get();
@@ -117,7 +117,7 @@ int Supervise(const campaigns::ClaimedCampaign& claimed, const dispersions::RunP
   so.resumed = resumed;
   so.launch = options.launch;
   so.progress = options.progress == "live" ? 1 : options.progress == "plain" ? 0 : -1;
-  const campaigns::CampaignTotals t = campaigns::Supervise(frozen, plan, so);
+  const campaigns::CampaignTotals t = campaigns::Supervise(frozen, spec, plan, so);
   const std::string dir = frozen.dir.string();
   fmt::print("campaign   {} (hash {})\n", dir, frozen.hash.substr(0, 12));
   fmt::print("runs       {} in {} cell{}: {} to do, {} done before\n", t.runs, plan.cells,
@@ -226,7 +226,7 @@ int RunCampaign(const CampaignOptions& options) {
     const campaigns::ClaimedCampaign claimed = campaigns::ClaimCampaignDirectory(options.dir, loaded);
     if (claimed.continued)
       campaigns::PrintStderr("rotorsweep run: {} holds this campaign; continuing it\n", options.dir);
-    return Supervise(claimed, loaded.plan, options, claimed.continued);
+    return Supervise(claimed, loaded.spec, loaded.plan, options, claimed.continued);
   });
 }
 
@@ -235,9 +235,9 @@ int Resume(const CampaignOptions& options) {
     EnterMpiIfAsked(options);
     CheckBackendOptions(options, options.dir, true);
     const campaigns::ClaimedCampaign claimed = campaigns::ReclaimCampaignDirectory(options.dir);
-    const dispersions::RunPlan plan =
-        campaigns::PlanOf(claimed.frozen.campaign, (claimed.frozen.dir / "campaign.json").string());
-    return Supervise(claimed, plan, options, true);
+    const campaigns::PlannedCampaign planned = campaigns::PlanCampaign(
+        claimed.frozen.campaign, (claimed.frozen.dir / "campaign.json").string());
+    return Supervise(claimed, planned.spec, planned.plan, options, true);
   });
 }
 
@@ -281,14 +281,15 @@ int Rerun(const CampaignOptions& options) {
     if (options.out.empty()) throw std::invalid_argument("--out FILE is required");
     CheckRerunOut(options.out, options.force);
     const campaigns::FrozenCampaign frozen = campaigns::OpenCampaignDirectory(options.dir);
-    const dispersions::RunPlan plan =
-        campaigns::PlanOf(frozen.campaign, (frozen.dir / "campaign.json").string());
+    const campaigns::PlannedCampaign planned =
+        campaigns::PlanCampaign(frozen.campaign, (frozen.dir / "campaign.json").string());
+    const dispersions::RunPlan& plan = planned.plan;
     (void)campaigns::RunScenario(frozen, plan, options.run_id, options.sets);  // bad input: exit 2
     campaigns::RunRequest request;
     request.run_id = options.run_id;
     request.sets = options.sets;
     request.out_file = options.out;
-    const campaigns::RunResult r = campaigns::ExecuteRun(frozen, plan, request);
+    const campaigns::RunResult r = campaigns::ExecuteRun(frozen, planned.spec, plan, request);
     if (r.exit_code == campaigns::kWorkerResult || r.exit_code == campaigns::kWorkerNumerical) {
       fmt::print("run {}: {} — {}\noutput {}\n", options.run_id, r.status, r.reason, options.out);
     } else {

@@ -73,6 +73,7 @@ std::string Suggest(const Schema& root, const std::string& pointer, const json& 
           alt = parent->alternative(here[parent->discriminator()].get<std::string>());
         }
       } catch (const json::exception&) {
+        // No such value in the scenario (an index past the end): hints from every alternative.
       }
       for (const auto& a : parent->fields()) {
         if (alt && &a.second != alt) continue;
@@ -91,13 +92,8 @@ std::string Suggest(const Schema& root, const std::string& pointer, const json& 
 
 // The schema node of a scenario option, or an error at `where` (the campaign pointer of the
 // pointer string). Also requires the value's container to exist in the base scenario.
-const Schema* ResolveTarget(const json& pointer_value, const json& base, const std::string& where,
+const Schema* ResolveTarget(const std::string& pointer, const json& base, const std::string& where,
                             Errors& errors) {
-  if (!pointer_value.is_string()) {
-    errors.Add(where, "must be a JSON pointer string such as \"/environment/wind/speed\"");
-    return nullptr;
-  }
-  const std::string pointer = pointer_value.get<std::string>();
   if (pointer == "/seed" || pointer == "/run_id") {
     errors.Add(where, fmt::format("\"{}\" is set by the campaign for every run (sampling.seed and "
                                   "the run index); it cannot be dispersed or traded", pointer));
@@ -144,7 +140,8 @@ bool IsScalarTarget(const Schema& s) {
   return s.kind() == Kind::kNumber || s.kind() == Kind::kInteger;
 }
 
-// A quantity parameter in the target's dimension; nullopt (and an error) when absent or bad.
+// A quantity parameter in the target's dimension (a Json node of the schema: a number, a quantity
+// string, or anything else, checked here); nullopt (and an error) when absent, null or bad.
 std::optional<double> Param(const json& obj, const char* key, Dimension dim,
                             const std::string& where, Errors& errors,
                             std::optional<double> fallback = std::nullopt) {
@@ -167,15 +164,12 @@ std::optional<double> Param(const json& obj, const char* key, Dimension dim,
   }
 }
 
-std::optional<double> Plain(const json& obj, const char* key, const std::string& where,
-                            Errors& errors, std::optional<double> fallback = std::nullopt) {
-  return Param(obj, key, config::kDimensionless, where, errors, fallback);
-}
-
-// A scalar distribution from its campaign object `d` (at `where`) for a target of `dim`.
+// A scalar distribution from its normalized campaign object `d` (at `where`) for a target of
+// `dim`: the quantity parameters are converted and the distribution's own rules checked here;
+// dimensionless parameters (sigma_log, alpha, beta, shape, weights) the schema checked.
 std::optional<ScalarDistribution> ParseScalar(const json& d, Dimension dim, bool integer_target,
                                               const std::string& where, Errors& errors) {
-  const std::string type = d.value("distribution", std::string());
+  const std::string type = d.at("distribution").get<std::string>();
   const std::size_t before = errors.list.size();
   const auto P = [&](const char* key, std::optional<double> fallback = std::nullopt) {
     return Param(d, key, dim, where, errors, fallback);
@@ -212,56 +206,42 @@ std::optional<ScalarDistribution> ParseScalar(const json& d, Dimension dim, bool
     }
     make("", [&] { return ScalarDistribution::TruncatedNormal(*m, *s, *a, *b); });
   } else if (type == "lognormal") {
-    const auto m = P("median"), s = Plain(d, "sigma_log", where, errors);
-    make("median", [&] { return ScalarDistribution::Lognormal(*m, *s); });
+    const auto m = P("median");
+    const double s = d.at("sigma_log").get<double>();
+    make("median", [&] { return ScalarDistribution::Lognormal(*m, s); });
   } else if (type == "triangular") {
     const auto a = P("min"), c = P("mode"), b = P("max");
     make("", [&] { return ScalarDistribution::Triangular(*a, *c, *b); });
   } else if (type == "beta") {
-    const auto al = Plain(d, "alpha", where, errors), be = Plain(d, "beta", where, errors);
-    const auto a = P("min", 0.0), b = P("max", 1.0);
-    make("", [&] { return ScalarDistribution::Beta(*al, *be, *a, *b); });
+    const double al = d.at("alpha").get<double>(), be = d.at("beta").get<double>();
+    const auto a = P("min"), b = P("max");
+    make("", [&] { return ScalarDistribution::Beta(al, be, *a, *b); });
   } else if (type == "weibull") {
-    const auto k = Plain(d, "shape", where, errors), l = P("scale"), x0 = P("location", 0.0);
-    make("", [&] { return ScalarDistribution::Weibull(*k, *l, *x0); });
+    const double k = d.at("shape").get<double>();
+    const auto l = P("scale"), x0 = P("location");
+    make("", [&] { return ScalarDistribution::Weibull(k, *l, *x0); });
   } else if (type == "choice") {
     std::vector<double> values, weights;
-    if (!d.contains("values") || !d["values"].is_array() || d["values"].empty()) {
-      errors.Add(where + "/values", "must be a non-empty array");
-    } else {
-      for (std::size_t i = 0; i < d["values"].size(); ++i) {
-        const std::string p = where + "/values/" + std::to_string(i);
-        try {
-          const double v = config::ToSi(d["values"][i], dim);
-          if (integer_target && v != std::floor(v)) {
-            errors.Add(p, fmt::format("must be an integer for an integer option, got {}", v));
-          }
-          values.push_back(v);
-        } catch (const std::exception& e) {
-          errors.Add(p, e.what());
+    const json& listed = d.at("values");
+    for (std::size_t i = 0; i < listed.size(); ++i) {
+      const std::string p = where + "/values/" + std::to_string(i);
+      try {
+        const double v = config::ToSi(listed[i], dim);
+        if (integer_target && v != std::floor(v)) {
+          errors.Add(p, fmt::format("must be an integer for an integer option, got {}", v));
         }
+        values.push_back(v);
+      } catch (const std::exception& e) {
+        errors.Add(p, e.what());
       }
     }
-    if (d.contains("weights") && d["weights"].is_array()) {
-      for (std::size_t i = 0; i < d["weights"].size(); ++i) {
-        const json& w = d["weights"][i];
-        if (!w.is_number()) {
-          errors.Add(where + "/weights/" + std::to_string(i), "must be a number");
-        } else {
-          weights.push_back(w.get<double>());
-        }
-      }
-    }
+    if (d.contains("weights")) weights = d["weights"].get<std::vector<double>>();
     make("weights", [&] { return ScalarDistribution::Choice(values, weights); });
-  } else if (type == "uniform_integer") {
-    if (!d.contains("min") || !d["min"].is_number_integer()) errors.Add(where + "/min", "must be an integer");
-    if (!d.contains("max") || !d["max"].is_number_integer()) errors.Add(where + "/max", "must be an integer");
+  } else {  // "uniform_integer", the schema's last scalar alternative
     make("max", [&] {
-      return ScalarDistribution::UniformInteger(d["min"].get<std::int64_t>(),
-                                                d["max"].get<std::int64_t>());
+      return ScalarDistribution::UniformInteger(d.at("min").get<std::int64_t>(),
+                                                d.at("max").get<std::int64_t>());
     });
-  } else {
-    errors.Add(where + "/distribution", fmt::format("unknown distribution \"{}\"", type));
   }
   return out;
 }
@@ -372,324 +352,290 @@ std::string InputName(std::string_view pointer) {
 }
 
 namespace {
-RunPlan MakeRunPlanImpl(const json& campaign, const json& base, const std::string& file);
-}  // namespace
 
-RunPlan MakeRunPlan(const json& campaign, const json& base, const std::string& file) {
-  // A normalized campaign has the types the schema fragments declare; anything else (a campaign
-  // that skipped validation) is reported rather than escaping as a JSON type error.
-  try {
-    return MakeRunPlanImpl(campaign, base, file);
-  } catch (const json::exception& e) {
-    throw config::ConfigErrors({ConfigError{
-        file, "", fmt::format("malformed dispersions/sampling/trade sections (validate the "
-                              "campaign with the dispersions schema fragments first): {}",
-                              e.what())}});
-  }
-}
-
-namespace {
-
-RunPlan MakeRunPlanImpl(const json& campaign, const json& base, const std::string& file) {
-  Errors errors{file, {}};
-  const json empty_obj = json::object();
-  const json empty_arr = json::array();
-
-  // --- sampling ---
-  const json& sampling = campaign.contains("sampling") ? campaign["sampling"] : empty_obj;
-  const std::string method = sampling.value("method", std::string("monte_carlo"));
-  const std::int64_t runs = sampling.value("runs", std::int64_t{100});
-  const json seed_json = sampling.value("seed", json(1));
-  std::uint64_t seed = 1;
-  if (!seed_json.is_number_integer() || seed_json.get<std::int64_t>() < 0) {
-    errors.Add("/sampling/seed", "must be an integer >= 0");
-  } else {
-    seed = seed_json.get<std::uint64_t>();
-  }
-  const bool scramble = sampling.value("scramble", true);
-  const std::int64_t levels = sampling.value("levels", std::int64_t{3});
-  const double low = sampling.value("low", 0.05), high = sampling.value("high", 0.95);
-  static const std::set<std::string> kMethods{"monte_carlo", "latin_hypercube", "sobol", "grid",
-                                              "one_at_a_time"};
-  if (!kMethods.count(method)) {
-    errors.Add("/sampling/method", fmt::format("unknown method \"{}\"", method));
-  }
-  if (runs < 1) errors.Add("/sampling/runs", fmt::format("must be >= 1, got {}", runs));
-  if (levels < 1) errors.Add("/sampling/levels", fmt::format("must be >= 1, got {}", levels));
-  if (method == "one_at_a_time" && !(low > 0 && low < high && high < 1)) {
-    errors.Add("/sampling/low", fmt::format("need 0 < low < high < 1, got {} and {}", low, high));
-  }
-
-  // --- dispersions ---
-  RunPlan plan;
-  std::vector<Dispersion> disps;
-  std::vector<Output> outputs;
-  std::vector<UniformDimension> dims;
-  std::vector<std::string> dim_owner;    // the dispersion's campaign pointer, per dimension
-  std::map<std::string, int> corr_dim;   // correlatable pointer -> dimension
-  std::map<std::string, std::string> written;  // scenario pointer -> campaign pointer
-  const json& list = campaign.contains("dispersions") ? campaign["dispersions"] : empty_arr;
-  const auto claim = [&](const std::string& pointer, const std::string& where) {
-    const auto [it, fresh] = written.emplace(pointer, where);
+// Scenario pointer -> the campaign pointer that writes it: a pointer is dispersed or traded once.
+struct Claims {
+  std::map<std::string, std::string> by_pointer;
+  bool Claim(const std::string& pointer, const std::string& where, Errors& errors) {
+    const auto [it, fresh] = by_pointer.emplace(pointer, where);
     if (!fresh) {
       errors.Add(where, fmt::format("\"{}\" is already dispersed by {}", pointer, it->second));
     }
     return fresh;
-  };
-  const auto add_output = [&](const std::string& pointer, const std::string& name,
-                              const Schema* target) {
+  }
+};
+
+// The dispersions section, resolved against the scenario: what each dispersion writes (outputs)
+// and draws (uniform dimensions, each on its pointer's stream).
+struct DispersionTable {
+  std::vector<Dispersion> disps;
+  std::vector<Output> outputs;
+  std::vector<UniformDimension> dims;
+  std::map<std::string, int> corr_dim;  // correlatable pointer -> dimension
+
+  void AddOutput(const std::string& pointer, const std::string& name, const Schema* target) {
     outputs.push_back({{name, pointer, Unit(*target), "dispersion"}, target});
-  };
-  const auto add_dim = [&](const std::string& pointer, std::uint64_t index,
-                           const std::string& where) {
+  }
+  void AddDim(const std::string& pointer, std::uint64_t index) {
     dims.push_back({"dispersion:" + pointer, index});
-    dim_owner.push_back(where);
-  };
+  }
+};
+
+// --- sampling: the rules the schema cannot see ---
+void CheckSampling(const SamplingSpec& s, Errors& errors) {
+  // The schema bounds seed, runs and levels from below; an integer beyond 2^63 - 1 passes it and
+  // reads back out of range (seed) or negative (runs, levels).
+  if (s.seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    errors.Add("/sampling/seed", "must be an integer >= 0");
+  }
+  if (s.runs < 1) errors.Add("/sampling/runs", fmt::format("must be >= 1, got {}", s.runs));
+  if (s.levels < 1) errors.Add("/sampling/levels", fmt::format("must be >= 1, got {}", s.levels));
+  if (s.method == SamplingMethod::kOneAtATime && !(s.low < s.high)) {
+    errors.Add("/sampling/low", fmt::format("need 0 < low < high < 1, got {} and {}", s.low, s.high));
+  }
+}
+
+// --- dispersions, one kind each; false: refused (errors added) ---
+
+// cone or rotation on a 3-vector option.
+bool ReadVectorDispersion(const json& item, const std::string& type, const Schema& target,
+                          const json& base, Dispersion& d, Errors& errors) {
+  const std::string& where = d.where;
+  const bool vec3 = target.kind() == Kind::kVector && target.vector_size() == 3;
+  const bool angle = vec3 && target.dimension() == config::kAngle;
+  const bool direction = vec3 && target.dimension() == config::kDimensionless;
+  if (!(direction || (type == "rotation" && angle))) {
+    errors.Add(where + "/pointer",
+               fmt::format("\"{}\" is a {} option; {} needs a dimensionless 3-vector{}", d.pointer,
+                           target.TypeName(), type,
+                           type == "rotation" ? " or a 3-vector of angles" : ""));
+    return false;
+  }
+  const std::size_t before = errors.list.size();
+  const json& nominal =
+      base.contains(json::json_pointer(d.pointer)) ? base.at(json::json_pointer(d.pointer)) : json();
+  const auto nominal_vec = Vec3(nominal);
+  if (type == "cone") {
+    d.type = Dispersion::Type::kCone;
+    std::optional<Eigen::Vector3d> axis = item.contains("axis") ? Vec3(item["axis"]) : nominal_vec;
+    if (!axis || !(axis->norm() > 0)) {
+      errors.Add(where + (item.contains("axis") ? "/axis" : "/pointer"),
+                 "the cone axis must be a non-zero 3-vector (the nominal value when \"axis\" is "
+                 "absent)");
+    } else {
+      d.axis = axis->normalized();
+    }
+    d.cos_half_angle = std::cos(item.at("half_angle").get<double>());
+    d.dims = 2;
+  } else {
+    d.type = Dispersion::Type::kRotation;
+    d.rotate_direction = direction;
+    if (!nominal_vec) {
+      errors.Add(where + "/pointer",
+                 fmt::format("\"{}\" has no 3-vector value in the scenario", d.pointer));
+    } else {
+      d.nominal_vec = *nominal_vec;
+    }
+    const json& sd = item.at("stddev");
+    const std::string sp = where + "/stddev";
+    const auto one = [&](const json& v, const std::string& at) -> std::optional<double> {
+      try {
+        const double x = config::ToSi(v, config::kAngle);
+        if (!(x >= 0) || !std::isfinite(x)) {
+          errors.Add(at, "must be >= 0");
+          return std::nullopt;
+        }
+        return x;
+      } catch (const std::exception& e) {
+        errors.Add(at, e.what());
+        return std::nullopt;
+      }
+    };
+    if (sd.is_array() && sd.size() == 3) {
+      for (int k = 0; k < 3; ++k) {
+        if (const auto x = one(sd[k], sp + "/" + std::to_string(k))) d.sigma(k) = *x;
+      }
+    } else if (sd.is_number() || sd.is_string()) {
+      if (const auto x = one(sd, sp)) d.sigma.setConstant(*x);
+    } else {
+      errors.Add(sp, "must be one angle (\"0.5 deg\") or an array of three");
+    }
+    if (errors.list.size() == before && !(d.sigma.maxCoeff() > 0)) {
+      errors.Add(sp, "at least one σ must be > 0");
+    }
+    d.dims = 3;
+  }
+  return errors.list.size() == before;
+}
+
+// wind: speed on d.pointer, direction on direction_pointer (uniform over 360° when absent).
+bool ReadWindDispersion(const json& item, const Schema& target, const json& base, Dispersion& d,
+                        DispersionTable& table, Claims& claims, Errors& errors) {
+  const std::string& where = d.where;
+  d.type = Dispersion::Type::kWind;
+  const std::string dir_pointer = item.at("direction_pointer").get<std::string>();
+  const Schema* dir_target = ResolveTarget(dir_pointer, base, where + "/direction_pointer", errors);
+  if (!dir_target) return false;
+  if (!IsScalarTarget(*dir_target) || dir_target->kind() == Kind::kInteger) {
+    errors.Add(where + "/direction_pointer",
+               fmt::format("\"{}\" is {} option; wind needs a number option", dir_pointer,
+                           dir_target->TypeName()));
+    return false;
+  }
+  const std::size_t before = errors.list.size();
+  const auto speed = ParseScalar(item.at("speed"), target.dimension(), false, where + "/speed", errors);
+  std::optional<ScalarDistribution> dir;
+  if (item.contains("direction")) {
+    dir = ParseScalar(item["direction"], dir_target->dimension(), false, where + "/direction",
+                      errors);
+  } else if (dir_target->dimension() == config::kAngle) {
+    dir = ScalarDistribution::Uniform(0.0, 2 * kPi);
+  } else {
+    errors.Add(where + "/direction", "is required when the direction option is not an angle");
+  }
+  if (!speed || !dir || errors.list.size() != before) return false;
+  if (!claims.Claim(d.pointer, where, errors) || !claims.Claim(dir_pointer, where, errors)) return false;
+  d.dist = *speed;
+  d.direction = *dir;
+  d.wrap_direction = dir_target->dimension() == config::kAngle;
+  table.AddOutput(d.pointer, InputName(d.pointer), &target);
+  table.AddOutput(dir_pointer, InputName(dir_pointer), dir_target);
+  d.outputs = 2;
+  if (speed->dimensions()) {
+    table.corr_dim[d.pointer] = static_cast<int>(table.dims.size());
+    table.AddDim(d.pointer, 0);
+  }
+  if (dir->dimensions()) {
+    table.corr_dim[dir_pointer] = static_cast<int>(table.dims.size());
+    table.AddDim(dir_pointer, 0);
+  }
+  d.dims = speed->dimensions() + dir->dimensions();
+  return true;
+}
+
+// percent_of_nominal: the relative deviation from the scenario's value at d.pointer.
+bool ReadPercentDispersion(const json& item, bool integer_target, const json& base, Dispersion& d,
+                           Errors& errors) {
+  const std::string& where = d.where;
+  d.type = Dispersion::Type::kPercent;
+  const json::json_pointer jp(d.pointer);
+  if (!base.contains(jp) || !base.at(jp).is_number()) {
+    errors.Add(where + "/pointer",
+               fmt::format("\"{}\" has no nominal number in the scenario", d.pointer));
+    return false;
+  }
+  if (integer_target) {
+    errors.Add(where + "/distribution", "percent_of_nominal on an integer option");
+    return false;
+  }
+  d.nominal = base.at(jp).get<double>();
+  if (d.nominal == 0.0) {
+    errors.Add(where + "/pointer",
+               fmt::format("\"{}\" is 0 in the scenario: a percentage of it is 0", d.pointer));
+    return false;
+  }
+  const double f = item.at("percent").get<double>() / 100.0;
+  const std::string shape = item.at("shape").get<std::string>();
+  if (shape == "uniform") {
+    d.dist = ScalarDistribution::Uniform(-f, f);
+  } else if (shape == "normal") {
+    d.dist = ScalarDistribution::Normal(0.0, f);
+  } else {  // "triangular", the schema's last shape
+    d.dist = ScalarDistribution::Triangular(-f, 0.0, f);
+  }
+  return true;
+}
+
+DispersionTable ReadDispersions(const json& list, const json& base, Claims& claims,
+                                Errors& errors) {
+  DispersionTable table;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const json& item = list[i];
     const std::string where = "/dispersions/" + std::to_string(i);
-    if (!item.is_object()) {
-      errors.Add(where, "must be an object with \"pointer\" and \"distribution\"");
-      continue;
-    }
-    const std::string type = item.value("distribution", std::string());
-    const std::string default_ptr = type == "wind" ? "/environment/wind/speed" : "";
-    const json ptr_json = item.contains("pointer") ? item["pointer"] : json(default_ptr);
-    const Schema* target = ResolveTarget(ptr_json, base, where + "/pointer", errors);
+    const std::string type = item.at("distribution").get<std::string>();
+    const std::string pointer = item.at("pointer").get<std::string>();
+    const Schema* target = ResolveTarget(pointer, base, where + "/pointer", errors);
     if (!target) continue;
     Dispersion d;
     d.where = where;
-    d.pointer = ptr_json.get<std::string>();
-    d.first_dim = static_cast<int>(dims.size());
-    d.first_output = static_cast<int>(outputs.size());
-    const std::size_t before = errors.list.size();
-    const auto not_scalar = [&](const std::string& ptr, const Schema& s, const std::string& at) {
-      errors.Add(at, fmt::format("\"{}\" is {} option; {} needs a number option", ptr,
-                                 s.TypeName(), type));
-    };
+    d.pointer = pointer;
+    d.first_dim = static_cast<int>(table.dims.size());
+    d.first_output = static_cast<int>(table.outputs.size());
 
     if (type == "cone" || type == "rotation") {
-      const bool vec3 = target->kind() == Kind::kVector && target->vector_size() == 3;
-      const bool angle = vec3 && target->dimension() == config::kAngle;
-      const bool direction = vec3 && target->dimension() == config::kDimensionless;
-      if (!(direction || (type == "rotation" && angle))) {
-        errors.Add(where + "/pointer",
-                   fmt::format("\"{}\" is a {} option; {} needs a dimensionless 3-vector{}",
-                               d.pointer, target->TypeName(), type,
-                               type == "rotation" ? " or a 3-vector of angles" : ""));
-        continue;
-      }
-      const json& nominal = base.contains(json::json_pointer(d.pointer))
-                                ? base.at(json::json_pointer(d.pointer))
-                                : json();
-      const auto nominal_vec = Vec3(nominal);
-      if (type == "cone") {
-        d.type = Dispersion::Type::kCone;
-        const auto half = Plain(item, "half_angle", where, errors);
-        if (half && !(*half > 0 && *half <= kPi)) {
-          errors.Add(where + "/half_angle", "must be in (0, 180 deg]");
-        }
-        std::optional<Eigen::Vector3d> axis =
-            item.contains("axis") ? Vec3(item["axis"]) : nominal_vec;
-        if (!axis || !(axis->norm() > 0)) {
-          errors.Add(where + (item.contains("axis") ? "/axis" : "/pointer"),
-                     "the cone axis must be a non-zero 3-vector (the nominal value when "
-                     "\"axis\" is absent)");
-        } else {
-          d.axis = axis->normalized();
-        }
-        if (half) d.cos_half_angle = std::cos(*half);
-        d.dims = 2;
-      } else {
-        d.type = Dispersion::Type::kRotation;
-        d.rotate_direction = direction;
-        if (!nominal_vec) {
-          errors.Add(where + "/pointer",
-                     fmt::format("\"{}\" has no 3-vector value in the scenario", d.pointer));
-        } else {
-          d.nominal_vec = *nominal_vec;
-        }
-        const json sd = item.value("stddev", json());
-        const std::string sp = where + "/stddev";
-        const auto one = [&](const json& v, const std::string& at) -> std::optional<double> {
-          try {
-            const double x = config::ToSi(v, config::kAngle);
-            if (!(x >= 0) || !std::isfinite(x)) {
-              errors.Add(at, "must be >= 0");
-              return std::nullopt;
-            }
-            return x;
-          } catch (const std::exception& e) {
-            errors.Add(at, e.what());
-            return std::nullopt;
-          }
-        };
-        if (sd.is_array() && sd.size() == 3) {
-          for (int k = 0; k < 3; ++k) {
-            if (const auto x = one(sd[k], sp + "/" + std::to_string(k))) d.sigma(k) = *x;
-          }
-        } else if (sd.is_number() || sd.is_string()) {
-          if (const auto x = one(sd, sp)) d.sigma.setConstant(*x);
-        } else {
-          errors.Add(sp, "must be one angle (\"0.5 deg\") or an array of three");
-        }
-        if (errors.list.size() == before && !(d.sigma.maxCoeff() > 0)) {
-          errors.Add(sp, "at least one σ must be > 0");
-        }
-        d.dims = 3;
-      }
-      if (errors.list.size() != before || !claim(d.pointer, where)) continue;
+      if (!ReadVectorDispersion(item, type, *target, base, d, errors)) continue;
+      if (!claims.Claim(d.pointer, where, errors)) continue;
       const Schema* element = target->element();
       for (int k = 0; k < 3; ++k) {
-        add_output(d.pointer + "/" + std::to_string(k),
-                   InputName(d.pointer) + "." + std::string(1, static_cast<char>('x' + k)),
-                   element);
+        table.AddOutput(d.pointer + "/" + std::to_string(k),
+                        InputName(d.pointer) + "." + std::string(1, static_cast<char>('x' + k)),
+                        element);
       }
-      for (int k = 0; k < d.dims; ++k) add_dim(d.pointer, static_cast<std::uint64_t>(k), where);
+      for (int k = 0; k < d.dims; ++k) table.AddDim(d.pointer, static_cast<std::uint64_t>(k));
       d.outputs = 3;
-      disps.push_back(d);
+      table.disps.push_back(d);
       continue;
     }
 
     if (!IsScalarTarget(*target)) {
-      not_scalar(d.pointer, *target, where + "/pointer");
+      errors.Add(where + "/pointer", fmt::format("\"{}\" is {} option; {} needs a number option",
+                                                 d.pointer, target->TypeName(), type));
       continue;
     }
     const bool integer_target = target->kind() == Kind::kInteger;
-    const Dimension dim = target->dimension();
 
     if (type == "wind") {
-      d.type = Dispersion::Type::kWind;
-      const json dir_ptr = item.value("direction_pointer", json("/environment/wind/direction"));
-      const Schema* dir_target = ResolveTarget(dir_ptr, base, where + "/direction_pointer", errors);
-      if (!dir_target) continue;
-      const std::string dir_pointer = dir_ptr.get<std::string>();
-      if (!IsScalarTarget(*dir_target) || dir_target->kind() == Kind::kInteger) {
-        not_scalar(dir_pointer, *dir_target, where + "/direction_pointer");
-        continue;
-      }
-      if (!item.contains("speed") || !item["speed"].is_object()) {
-        errors.Add(where + "/speed", "is required: the speed distribution");
-        continue;
-      }
-      const auto speed = ParseScalar(item["speed"], dim, false, where + "/speed", errors);
-      std::optional<ScalarDistribution> dir;
-      if (item.contains("direction") && item["direction"].is_object()) {
-        dir = ParseScalar(item["direction"], dir_target->dimension(), false, where + "/direction",
-                          errors);
-      } else if (dir_target->dimension() == config::kAngle) {
-        dir = ScalarDistribution::Uniform(0.0, 2 * kPi);
-      } else {
-        errors.Add(where + "/direction", "is required when the direction option is not an angle");
-      }
-      if (!speed || !dir || errors.list.size() != before) continue;
-      if (!claim(d.pointer, where) || !claim(dir_pointer, where)) continue;
-      d.dist = *speed;
-      d.direction = *dir;
-      d.wrap_direction = dir_target->dimension() == config::kAngle;
-      add_output(d.pointer, InputName(d.pointer), target);
-      add_output(dir_pointer, InputName(dir_pointer), dir_target);
-      d.outputs = 2;
-      if (speed->dimensions()) {
-        corr_dim[d.pointer] = static_cast<int>(dims.size());
-        add_dim(d.pointer, 0, where);
-      }
-      if (dir->dimensions()) {
-        corr_dim[dir_pointer] = static_cast<int>(dims.size());
-        add_dim(dir_pointer, 0, where);
-      }
-      d.dims = speed->dimensions() + dir->dimensions();
-      disps.push_back(d);
+      if (ReadWindDispersion(item, *target, base, d, table, claims, errors)) table.disps.push_back(d);
       continue;
     }
-
     if (type == "percent_of_nominal") {
-      d.type = Dispersion::Type::kPercent;
-      const json::json_pointer jp(d.pointer);
-      if (!base.contains(jp) || !base.at(jp).is_number()) {
-        errors.Add(where + "/pointer",
-                   fmt::format("\"{}\" has no nominal number in the scenario", d.pointer));
-        continue;
-      }
-      if (integer_target) {
-        errors.Add(where + "/distribution", "percent_of_nominal on an integer option");
-        continue;
-      }
-      d.nominal = base.at(jp).get<double>();
-      if (d.nominal == 0.0) {
-        errors.Add(where + "/pointer",
-                   fmt::format("\"{}\" is 0 in the scenario: a percentage of it is 0", d.pointer));
-        continue;
-      }
-      const auto pct = Plain(item, "percent", where, errors);
-      if (!pct) continue;
-      if (!(*pct > 0)) {
-        errors.Add(where + "/percent", fmt::format("must be > 0, got {}", *pct));
-        continue;
-      }
-      const double f = *pct / 100.0;
-      const std::string shape = item.value("shape", std::string("uniform"));
-      if (shape == "uniform") {
-        d.dist = ScalarDistribution::Uniform(-f, f);
-      } else if (shape == "normal") {
-        d.dist = ScalarDistribution::Normal(0.0, f);
-      } else if (shape == "triangular") {
-        d.dist = ScalarDistribution::Triangular(-f, 0.0, f);
-      } else {
-        errors.Add(where + "/shape", fmt::format("unknown shape \"{}\"", shape));
-        continue;
-      }
+      if (!ReadPercentDispersion(item, integer_target, base, d, errors)) continue;
     } else {
-      const auto dist = ParseScalar(item, dim, integer_target, where, errors);
+      const auto dist = ParseScalar(item, target->dimension(), integer_target, where, errors);
       if (!dist) continue;
       d.type = Dispersion::Type::kScalar;
       d.dist = *dist;
     }
-    if (!claim(d.pointer, where)) continue;
-    add_output(d.pointer, InputName(d.pointer), target);
+    if (!claims.Claim(d.pointer, where, errors)) continue;
+    table.AddOutput(d.pointer, InputName(d.pointer), target);
     d.outputs = 1;
     d.dims = d.dist.dimensions();
     if (d.dims) {
-      corr_dim[d.pointer] = static_cast<int>(dims.size());
-      add_dim(d.pointer, 0, where);
+      table.corr_dim[d.pointer] = static_cast<int>(table.dims.size());
+      table.AddDim(d.pointer, 0);
     }
-    disps.push_back(d);
+    table.disps.push_back(d);
   }
+  return table;
+}
 
-  // --- trade variables ---
-  struct TradeVar {
-    PlanInput input;
-    const Schema* target;
-    std::vector<double> values;
-  };
+// --- trade variables ---
+struct TradeVar {
+  PlanInput input;
+  const Schema* target;
+  std::vector<double> values;
+};
+
+std::vector<TradeVar> ReadTrade(const std::vector<TradeVariableSpec>& variables, const json& base,
+                                Claims& claims, Errors& errors) {
   std::vector<TradeVar> trade;
-  const json& trade_json = campaign.contains("trade") && campaign["trade"].is_object() &&
-                                   campaign["trade"].contains("variables")
-                               ? campaign["trade"]["variables"]
-                               : empty_arr;
-  for (std::size_t t = 0; t < trade_json.size(); ++t) {
+  for (std::size_t t = 0; t < variables.size(); ++t) {
     const std::string where = "/trade/variables/" + std::to_string(t);
-    const json& v = trade_json[t];
-    const json ptr = v.is_object() && v.contains("pointer") ? v["pointer"] : json();
-    const Schema* target = ResolveTarget(ptr, base, where + "/pointer", errors);
+    const TradeVariableSpec& v = variables[t];
+    const Schema* target = ResolveTarget(v.pointer, base, where + "/pointer", errors);
     if (!target) continue;
-    const std::string pointer = ptr.get<std::string>();
     if (!IsScalarTarget(*target)) {
       errors.Add(where + "/pointer",
                  fmt::format("\"{}\" is {} option; a trade variable needs a number option",
-                             pointer, target->TypeName()));
+                             v.pointer, target->TypeName()));
       continue;
     }
-    if (!v.contains("values") || !v["values"].is_array() || v["values"].empty()) {
-      errors.Add(where + "/values", "must be a non-empty array");
-      continue;
-    }
-    TradeVar tv{{InputName(pointer), pointer, Unit(*target), "trade"}, target, {}};
+    TradeVar tv{{InputName(v.pointer), v.pointer, Unit(*target), "trade"}, target, {}};
     bool ok = true;
-    for (std::size_t k = 0; k < v["values"].size(); ++k) {
+    for (std::size_t k = 0; k < v.values.size(); ++k) {
       const std::string at = where + "/values/" + std::to_string(k);
       try {
-        const double x = config::ToSi(v["values"][k], target->dimension());
+        const double x = config::ToSi(v.values[k], target->dimension());
         if (target->kind() == Kind::kInteger && x != std::floor(x)) {
           errors.Add(at, fmt::format("must be an integer, got {}", x));
           ok = false;
@@ -703,41 +649,43 @@ RunPlan MakeRunPlanImpl(const json& campaign, const json& base, const std::strin
         ok = false;
       }
     }
-    if (!ok || !claim(pointer, where + "/pointer")) continue;
+    if (!ok || !claims.Claim(v.pointer, where + "/pointer", errors)) continue;
     trade.push_back(std::move(tv));
   }
+  return trade;
+}
 
-  // --- correlations ---
-  const json& corr = campaign.contains("correlations") ? campaign["correlations"] : empty_arr;
-  const std::string corr_method = campaign.value("correlation_method", std::string("gaussian_copula"));
-  std::vector<int> corr_cols;  // dimensions involved, in dimension order
+// --- correlations: the target rank correlation of the dimensions involved ---
+struct Correlation {
+  std::vector<int> cols;  // dimensions involved, in dimension order
+  Eigen::MatrixXd target;  // rank correlation between them
+};
+
+Correlation ReadCorrelations(const PlanSpec& spec, const DispersionTable& table,
+                             const Claims& claims, Errors& errors) {
+  Correlation out;
+  const std::vector<CorrelationSpec>& corr = spec.correlations;
+  const SamplingMethod method = spec.sampling.method;
   std::map<std::pair<int, int>, double> pairs;
-  if (!corr.empty() && (method == "grid" || method == "one_at_a_time")) {
-    errors.Add("/correlations", fmt::format("correlations cannot be imposed on a {} design", method));
-  } else if (!corr.empty() && corr_method != "gaussian_copula" && corr_method != "iman_conover") {
-    errors.Add("/correlation_method", fmt::format("unknown method \"{}\"", corr_method));
+  if (!corr.empty() && (method == SamplingMethod::kGrid || method == SamplingMethod::kOneAtATime)) {
+    errors.Add("/correlations", fmt::format("correlations cannot be imposed on a {} design",
+                                            spec.sampling.method_name));
   } else {
     std::vector<std::string> known;
-    for (const auto& [p, unused] : corr_dim) known.push_back(p);
+    for (const auto& [p, unused] : table.corr_dim) known.push_back(p);
     for (std::size_t c = 0; c < corr.size(); ++c) {
       const std::string where = "/correlations/" + std::to_string(c);
-      const json& e = corr[c];
-      const json between = e.is_object() ? e.value("between", json()) : json();
-      if (!between.is_array() || between.size() != 2) {
-        errors.Add(where + "/between", "must list two dispersion pointers");
-        continue;
-      }
       int ij[2] = {-1, -1};
       for (int k = 0; k < 2; ++k) {
         const std::string at = where + "/between/" + std::to_string(k);
-        const std::string p = between[k].is_string() ? between[k].get<std::string>() : "";
-        const auto it = corr_dim.find(p);
-        if (it != corr_dim.end()) {
+        const std::string& p = corr[c].between[k];
+        const auto it = table.corr_dim.find(p);
+        if (it != table.corr_dim.end()) {
           ij[k] = it->second;
           continue;
         }
         std::string msg = fmt::format("\"{}\" is not a dispersed scalar input", p);
-        if (written.count(p)) {
+        if (claims.by_pointer.count(p)) {
           msg = fmt::format("\"{}\" is dispersed by a constant, cone or rotation, which cannot be "
                             "correlated", p);
         } else if (const auto hint = config::ClosestMatch(p, known)) {
@@ -750,13 +698,8 @@ RunPlan MakeRunPlanImpl(const json& campaign, const json& base, const std::strin
         errors.Add(where + "/between", "names the same input twice");
         continue;
       }
-      const double rho = e.value("rank", 0.0);
-      if (!(std::abs(rho) < 1)) {
-        errors.Add(where + "/rank", fmt::format("must satisfy |rank| < 1, got {}", rho));
-        continue;
-      }
       const auto key = std::minmax(ij[0], ij[1]);
-      if (!pairs.emplace(key, rho).second) {
+      if (!pairs.emplace(key, corr[c].rank).second) {
         errors.Add(where, "this pair is already correlated");
         continue;
       }
@@ -766,92 +709,99 @@ RunPlan MakeRunPlanImpl(const json& campaign, const json& base, const std::strin
       cols.insert(key.first);
       cols.insert(key.second);
     }
-    corr_cols.assign(cols.begin(), cols.end());
+    out.cols.assign(cols.begin(), cols.end());
   }
-  Eigen::MatrixXd target_corr = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(corr_cols.size()),
-                                                           static_cast<Eigen::Index>(corr_cols.size()));
-  if (!corr_cols.empty()) {
-    std::vector<std::string> names;
-    std::map<int, Eigen::Index> pos;
-    for (std::size_t k = 0; k < corr_cols.size(); ++k) {
-      pos[corr_cols[k]] = static_cast<Eigen::Index>(k);
-      names.push_back(dims[static_cast<std::size_t>(corr_cols[k])].stream.substr(11));
-    }
-    for (const auto& [key, rho] : pairs) {
-      target_corr(pos[key.first], pos[key.second]) = rho;
-      target_corr(pos[key.second], pos[key.first]) = rho;
-    }
-    Eigen::MatrixXd pearson = target_corr;
-    for (Eigen::Index a = 0; a < pearson.rows(); ++a) {
-      for (Eigen::Index b = 0; b < pearson.cols(); ++b) {
-        if (a != b) pearson(a, b) = SpearmanToPearson(target_corr(a, b));
-      }
-    }
-    auto msg = CheckPositiveDefinite(target_corr, names);
-    if (!msg) msg = CheckPositiveDefinite(pearson, names);
-    if (msg) errors.Add("/correlations", *msg);
+  const auto n = static_cast<Eigen::Index>(out.cols.size());
+  out.target = Eigen::MatrixXd::Identity(n, n);
+  if (out.cols.empty()) return out;
+  std::vector<std::string> names;
+  std::map<int, Eigen::Index> pos;
+  for (std::size_t k = 0; k < out.cols.size(); ++k) {
+    pos[out.cols[k]] = static_cast<Eigen::Index>(k);
+    names.push_back(table.dims[static_cast<std::size_t>(out.cols[k])].stream.substr(11));
   }
+  for (const auto& [key, rho] : pairs) {
+    out.target(pos[key.first], pos[key.second]) = rho;
+    out.target(pos[key.second], pos[key.first]) = rho;
+  }
+  Eigen::MatrixXd pearson = out.target;
+  for (Eigen::Index a = 0; a < pearson.rows(); ++a) {
+    for (Eigen::Index b = 0; b < pearson.cols(); ++b) {
+      if (a != b) pearson(a, b) = SpearmanToPearson(out.target(a, b));
+    }
+  }
+  auto msg = CheckPositiveDefinite(out.target, names);
+  if (!msg) msg = CheckPositiveDefinite(pearson, names);
+  if (msg) errors.Add("/correlations", *msg);
+  return out;
+}
 
-  if (!errors.list.empty()) throw config::ConfigErrors(std::move(errors.list));
-
-  // --- sample U in uniform space ---
+// --- the design in uniform space U (one row per run of a cell), correlations imposed ---
+Eigen::MatrixXd SampleUniform(const PlanSpec& spec, const DispersionTable& table,
+                              const Correlation& corr, const std::string& file) {
+  const SamplingSpec& s = spec.sampling;
   Eigen::MatrixXd u;
   try {
-    if (method == "monte_carlo") {
-      u = MonteCarloSample(seed, runs, dims);
-    } else if (method == "latin_hypercube") {
-      u = LatinHypercubeSample(seed, runs, dims);
-    } else if (method == "sobol") {
-      u = SobolSample(seed, runs, dims, scramble);
-    } else if (method == "grid") {
-      std::vector<std::vector<double>> lv;
-      for (const Dispersion& d : disps) {
-        for (int k = 0; k < d.dims; ++k) {
-          const ScalarDistribution* s = nullptr;
-          if (d.type == Dispersion::Type::kScalar) s = &d.dist;
-          if (d.type == Dispersion::Type::kWind) {
-            s = k == 0 && d.dist.dimensions() ? &d.dist : &d.direction;
-          }
-          std::vector<double> mids;
-          if (s && s->discrete() && s->categories() <= 1000) mids = s->CategoryMidpoints();
-          if (mids.empty() || mids.size() > 1000) {
-            mids.clear();
-            for (std::int64_t l = 0; l < levels; ++l) {
-              mids.push_back((static_cast<double>(l) + 0.5) / static_cast<double>(levels));
+    switch (s.method) {
+      case SamplingMethod::kMonteCarlo: u = MonteCarloSample(s.seed, s.runs, table.dims); break;
+      case SamplingMethod::kLatinHypercube: u = LatinHypercubeSample(s.seed, s.runs, table.dims); break;
+      case SamplingMethod::kSobol: u = SobolSample(s.seed, s.runs, table.dims, s.scramble); break;
+      case SamplingMethod::kGrid: {
+        std::vector<std::vector<double>> lv;
+        for (const Dispersion& d : table.disps) {
+          for (int k = 0; k < d.dims; ++k) {
+            const ScalarDistribution* dist = nullptr;
+            if (d.type == Dispersion::Type::kScalar) dist = &d.dist;
+            if (d.type == Dispersion::Type::kWind) {
+              dist = k == 0 && d.dist.dimensions() ? &d.dist : &d.direction;
             }
+            std::vector<double> mids;
+            if (dist && dist->discrete() && dist->categories() <= 1000) mids = dist->CategoryMidpoints();
+            if (mids.empty() || mids.size() > 1000) {
+              mids.clear();
+              for (std::int64_t l = 0; l < s.levels; ++l) {
+                mids.push_back((static_cast<double>(l) + 0.5) / static_cast<double>(s.levels));
+              }
+            }
+            lv.push_back(std::move(mids));
           }
-          lv.push_back(std::move(mids));
         }
+        u = GridSample(lv);
+        break;
       }
-      u = GridSample(lv);
-    } else {
-      u = OneAtATimeSample(static_cast<int>(dims.size()), low, high);
+      case SamplingMethod::kOneAtATime:
+        u = OneAtATimeSample(static_cast<int>(table.dims.size()), s.low, s.high);
+        break;
     }
-    if (!corr_cols.empty()) {
-      Eigen::MatrixXd sub(u.rows(), static_cast<Eigen::Index>(corr_cols.size()));
-      for (std::size_t k = 0; k < corr_cols.size(); ++k) sub.col(static_cast<Eigen::Index>(k)) = u.col(corr_cols[k]);
-      sub = corr_method == "iman_conover" ? ImanConover(sub, target_corr)
-                                          : GaussianCopula(sub, target_corr);
-      for (std::size_t k = 0; k < corr_cols.size(); ++k) u.col(corr_cols[k]) = sub.col(static_cast<Eigen::Index>(k));
+    if (!corr.cols.empty()) {
+      Eigen::MatrixXd sub(u.rows(), static_cast<Eigen::Index>(corr.cols.size()));
+      for (std::size_t k = 0; k < corr.cols.size(); ++k) sub.col(static_cast<Eigen::Index>(k)) = u.col(corr.cols[k]);
+      sub = spec.correlation_method == CorrelationMethod::kImanConover ? ImanConover(sub, corr.target)
+                                                                      : GaussianCopula(sub, corr.target);
+      for (std::size_t k = 0; k < corr.cols.size(); ++k) u.col(corr.cols[k]) = sub.col(static_cast<Eigen::Index>(k));
     }
   } catch (const std::invalid_argument& e) {
     throw config::ConfigErrors({ConfigError{file, "/sampling", e.what()}});
   }
-  const std::int64_t n = u.rows();
+  return u;
+}
 
-  // --- values, checked against the target options' bounds ---
-  const std::size_t n_out = outputs.size();
+// --- the dispersions' values per run of a cell, checked against the target options' bounds ---
+std::vector<std::vector<double>> DispersionValues(const DispersionTable& table,
+                                                  const Eigen::MatrixXd& u, Errors& errors) {
+  const std::int64_t n = u.rows();
+  const std::size_t n_out = table.outputs.size();
   std::vector<std::vector<double>> values(static_cast<std::size_t>(n), std::vector<double>(n_out));
   std::vector<double> urow(static_cast<std::size_t>(std::max<Eigen::Index>(u.cols(), 1)));
   for (std::int64_t i = 0; i < n; ++i) {
     for (Eigen::Index d = 0; d < u.cols(); ++d) urow[static_cast<std::size_t>(d)] = u(i, d);
-    for (const Dispersion& d : disps) {
+    for (const Dispersion& d : table.disps) {
       Evaluate(d, urow.data() + d.first_dim, values[static_cast<std::size_t>(i)].data() + d.first_output);
     }
   }
-  for (const Dispersion& d : disps) {
+  for (const Dispersion& d : table.disps) {
     for (int k = 0; k < d.outputs; ++k) {
-      const Output& o = outputs[static_cast<std::size_t>(d.first_output + k)];
+      const Output& o = table.outputs[static_cast<std::size_t>(d.first_output + k)];
       for (std::int64_t i = 0; i < n; ++i) {
         const double x = values[static_cast<std::size_t>(i)][static_cast<std::size_t>(d.first_output + k)];
         const std::string rule = BoundRule(*o.target, x);
@@ -864,16 +814,22 @@ RunPlan MakeRunPlanImpl(const json& campaign, const json& base, const std::strin
       }
     }
   }
-  if (!errors.list.empty()) throw config::ConfigErrors(std::move(errors.list));
+  return values;
+}
 
-  // --- trade cells (last variable fastest) and rows ---
+// --- trade cells (last variable fastest) and rows: cell k, run j is run id k * n + j ---
+RunPlan AssemblePlan(const DispersionTable& table, const std::vector<TradeVar>& trade,
+                     const std::vector<std::vector<double>>& values, std::uint64_t seed,
+                     const std::string& file) {
+  const auto n = static_cast<std::int64_t>(values.size());
   std::int64_t cells = 1;
   for (const TradeVar& t : trade) cells *= static_cast<std::int64_t>(t.values.size());
   if (cells * n > 100'000'000) {
     throw config::ConfigErrors({ConfigError{file, "/trade", fmt::format(
         "{} cells x {} runs is more than 1e8 runs", cells, n)}});
   }
-  for (const Output& o : outputs) plan.inputs.push_back(o.input);
+  RunPlan plan;
+  for (const Output& o : table.outputs) plan.inputs.push_back(o.input);
   for (const TradeVar& t : trade) plan.inputs.push_back(t.input);
   plan.cells = static_cast<int>(cells);
   plan.runs_per_cell = n;
@@ -905,6 +861,22 @@ RunPlan MakeRunPlanImpl(const json& campaign, const json& base, const std::strin
 }
 
 }  // namespace
+
+RunPlan MakeRunPlan(const PlanSpec& spec, const json& base, const std::string& file) {
+  // Every refusal of the campaign's sections is collected before anything is sampled.
+  Errors errors{file, {}};
+  CheckSampling(spec.sampling, errors);
+  Claims claims;
+  const DispersionTable table = ReadDispersions(spec.dispersions, base, claims, errors);
+  const std::vector<TradeVar> trade = ReadTrade(spec.trade, base, claims, errors);
+  const Correlation corr = ReadCorrelations(spec, table, claims, errors);
+  if (!errors.list.empty()) throw config::ConfigErrors(std::move(errors.list));
+
+  const Eigen::MatrixXd u = SampleUniform(spec, table, corr, file);
+  const std::vector<std::vector<double>> values = DispersionValues(table, u, errors);
+  if (!errors.list.empty()) throw config::ConfigErrors(std::move(errors.list));
+  return AssemblePlan(table, trade, values, spec.sampling.seed, file);
+}
 
 json ApplyRun(const json& base, const RunPlan& plan, const PlanRow& row) {
   if (row.values.size() != plan.inputs.size()) {

@@ -1,7 +1,8 @@
 #pragma once
-// The run plan: from a normalized campaign (dispersions, correlations, correlation_method,
-// sampling, trade; docs/dispersions.md) and the normalized base scenario to one row of SI input
-// values per run, and from a row to the run's scenario.
+// The run plan: from the typed sections of a normalized campaign (PlanSpec: dispersions,
+// correlations, correlation_method, sampling, trade; docs/dispersions.md; read once by ReadPlanSpec,
+// dispersions/schema.h) and the normalized base scenario to one row of SI input values per run,
+// and from a row to the run's scenario.
 //
 // Randomness (ARCHITECTURE.md §5): uniform dimension d of a dispersion on pointer p is draw index
 // d of RandomStream(campaign seed, run index within the trade cell, "dispersion:" + p) (wind: the
@@ -16,12 +17,15 @@
 // ("environment.wind.speed"); a cone or rotation dispersion on p gives three inputs p/0, p/1, p/2
 // named "<name>.x", ".y", ".z". Values are SI, units are SI symbols ("" when dimensionless).
 //
-// MakeRunPlan throws config::ConfigErrors naming campaign_file_name and the campaign pointer of
-// every bad input at once: a pointer that names no scenario option (with a did-you-mean hint),
-// an option that cannot be dispersed (not a number / the wrong vector), a parameter of the wrong
-// dimension, a broken parameter rule (σ > 0, min < max, non-empty truncation, weights >= 0 summing
-// to 1, |ρ| < 1, positive definite correlations, runs >= 1), a draw outside the target field's
-// bounds (name the first run: truncate the distribution), or a pointer dispersed twice.
+// The schema fragments (dispersions/schema.h) check every rule that needs no scenario: types,
+// enums, required fields, |ρ| < 1, σ_log > 0, runs >= 1, ... MakeRunPlan checks what only the
+// scenario or the whole plan can tell, and throws config::ConfigErrors naming campaign_file_name
+// and the campaign pointer of every bad input at once: a pointer that names no scenario option
+// (with a did-you-mean hint), an option that cannot be dispersed (not a number / the wrong vector),
+// a parameter of the wrong dimension, a broken parameter rule (σ > 0, min < max, non-empty
+// truncation, weights summing to 1, positive definite correlations, low < high), a draw outside
+// the target field's bounds (name the first run: truncate the distribution), or a pointer
+// dispersed twice.
 // ApplyRun throws std::invalid_argument when the row does not belong to the plan.
 #include <nlohmann/json.hpp>
 
@@ -31,6 +35,44 @@
 #include <vector>
 
 namespace rotorsweep::dispersions {
+
+// --- the campaign sections the plan is made from, typed (ReadPlanSpec fills them) ---
+
+enum class SamplingMethod { kMonteCarlo, kLatinHypercube, kSobol, kGrid, kOneAtATime };
+enum class CorrelationMethod { kGaussianCopula, kImanConover };
+
+/// /sampling (fields, defaults and rules: SamplingSchema).
+struct SamplingSpec {
+  SamplingMethod method{};
+  std::string method_name;  // as in the campaign ("grid"), for messages
+  std::int64_t runs = 0;    // runs per trade cell (monte_carlo, latin_hypercube, sobol)
+  std::uint64_t seed = 0;   // campaign seed of every random stream
+  bool scramble = false;    // sobol: scrambled points
+  std::int64_t levels = 0;  // grid: quantile levels per continuous input
+  double low = 0, high = 0; // one_at_a_time: low and high quantiles
+};
+
+/// One /correlations item (CorrelationsSchema).
+struct CorrelationSpec {
+  std::string between[2];  // the two dispersion pointers
+  double rank = 0;         // Spearman rank correlation, |rank| < 1
+};
+
+/// One /trade/variables item (TradeSchema).
+struct TradeVariableSpec {
+  std::string pointer;
+  std::vector<nlohmann::json> values;  // SI numbers or quantity strings of the option's unit
+};
+
+struct PlanSpec {
+  // The normalized /dispersions items as they are: their parameters are quantities in the unit of
+  // the target option, known only once MakeRunPlan resolves each pointer in the scenario.
+  nlohmann::json dispersions = nlohmann::json::array();
+  std::vector<CorrelationSpec> correlations;
+  CorrelationMethod correlation_method{};
+  SamplingSpec sampling;
+  std::vector<TradeVariableSpec> trade;
+};
 
 struct PlanInput {
   std::string name;     // "environment.wind.speed"
@@ -57,9 +99,9 @@ struct RunPlan {
 /// The input name of a pointer: "/environment/wind/speed" -> "environment.wind.speed".
 std::string InputName(std::string_view pointer);
 
-/// Builds the plan (see above). `campaign` is the normalized campaign JSON (its "scenario" is not
-/// read), `base_scenario` the normalized scenario after the campaign's overrides.
-RunPlan MakeRunPlan(const nlohmann::json& campaign, const nlohmann::json& base_scenario,
+/// Builds the plan (see above) of `spec` (ReadPlanSpec of the normalized campaign) on
+/// `base_scenario`, the normalized scenario after the campaign's overrides.
+RunPlan MakeRunPlan(const PlanSpec& spec, const nlohmann::json& base_scenario,
                     const std::string& campaign_file_name);
 
 /// The scenario of one run: base with each input written at its pointer as an SI number (an

@@ -159,4 +159,36 @@ Schema TradeSchema() {
             .Default(json::array())}});
 }
 
+PlanSpec ReadPlanSpec(const json& campaign) {
+  PlanSpec spec;
+  spec.dispersions = campaign.at("dispersions");
+  for (const json& c : campaign.at("correlations")) {
+    const json& between = c.at("between");
+    spec.correlations.push_back({{between.at(0).get<std::string>(), between.at(1).get<std::string>()},
+                                 c.at("rank").get<double>()});
+  }
+  spec.correlation_method = campaign.at("correlation_method").get<std::string>() == "iman_conover"
+                                ? CorrelationMethod::kImanConover
+                                : CorrelationMethod::kGaussianCopula;
+  const json& s = campaign.at("sampling");
+  SamplingSpec& sampling = spec.sampling;
+  sampling.method_name = s.at("method").get<std::string>();
+  const std::string& m = sampling.method_name;
+  sampling.method = m == "monte_carlo"       ? SamplingMethod::kMonteCarlo
+                    : m == "latin_hypercube" ? SamplingMethod::kLatinHypercube
+                    : m == "sobol"           ? SamplingMethod::kSobol
+                    : m == "grid"            ? SamplingMethod::kGrid
+                                             : SamplingMethod::kOneAtATime;
+  sampling.runs = s.at("runs").get<std::int64_t>();
+  sampling.seed = s.at("seed").get<std::uint64_t>();
+  sampling.scramble = s.at("scramble").get<bool>();
+  sampling.levels = s.at("levels").get<std::int64_t>();
+  sampling.low = s.at("low").get<double>();
+  sampling.high = s.at("high").get<double>();
+  for (const json& v : campaign.at("trade").at("variables")) {
+    spec.trade.push_back({v.at("pointer").get<std::string>(), v.at("values").get<std::vector<json>>()});
+  }
+  return spec;
+}
+
 }  // namespace rotorsweep::dispersions

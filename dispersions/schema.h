@@ -13,7 +13,13 @@
 // scenario field, known only once the pointer is resolved, so MakeRunPlan (plan.h) checks them and
 // reports the campaign pointer of each bad one. Dimensionless shape parameters (sigma_log, alpha,
 // beta, shape, percent, rank) are checked here. See docs/dispersions.md for every field.
+//
+// ReadPlanSpec turns what these fragments normalised into the typed PlanSpec (plan.h): every
+// default comes from the fragments above, none is repeated in code.
+#include <nlohmann/json.hpp>
+
 #include "core/config/schema.h"
+#include "dispersions/plan.h"
 
 namespace rotorsweep::dispersions {
 
@@ -22,5 +28,9 @@ config::Schema CorrelationsSchema();
 config::Schema CorrelationMethodSchema();
 config::Schema SamplingSchema();
 config::Schema TradeSchema();
+
+/// The typed sections of a campaign normalized with the fragments above (its other keys are not
+/// read). Throws nlohmann::json::exception when `normalized_campaign` was not normalized so.
+PlanSpec ReadPlanSpec(const nlohmann::json& normalized_campaign);
 
 }  // namespace rotorsweep::dispersions

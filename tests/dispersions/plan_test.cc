@@ -44,7 +44,9 @@ json Campaign(const std::string& text) {
   return config::ValidateOrThrow(schema, config::LoadString(text, "campaign.json"));
 }
 
-RunPlan Plan(const std::string& text) { return MakeRunPlan(Campaign(text), Base(), "campaign.json"); }
+RunPlan Plan(const std::string& text) {
+  return MakeRunPlan(ReadPlanSpec(Campaign(text)), Base(), "campaign.json");
+}
 
 std::string Errors(const std::string& text) {
   try {
@@ -236,17 +238,20 @@ TEST_CASE("parameters of the wrong dimension and broken rules are all refused at
   CHECK_THAT(e, Catch::Contains("/dispersions/3: the truncation interval"));
   CHECK_THAT(e, Catch::Contains("/dispersions/4/weights: weights must sum to 1"));
   CHECK_THAT(e, Catch::Contains("/dispersions/5/distribution: \"normal\" on an integer option"));
-  // Rules the schema fragments check are checked again on unvalidated input.
+  // Rules the schema fragments declare are theirs alone: refused, each at its pointer, before a
+  // plan is made (MakeRunPlan takes only what they normalised).
   try {
-    MakeRunPlan(json::parse(R"({"sampling": {"runs": 0, "seed": -1, "method": "random"}})"), Base(), "c.json");
+    Campaign(R"({"sampling": {"runs": 0, "seed": -1, "method": "random"}})");
     FAIL("no error");
   } catch (const config::ConfigErrors& x) {
-    CHECK_THAT(x.what(), Catch::Contains("c.json: /sampling/runs: must be >= 1") &&
-                             Catch::Contains("/sampling/seed: must be an integer >= 0") &&
-                             Catch::Contains("/sampling/method: unknown method \"random\""));
+    CHECK_THAT(x.what(), Catch::Contains("campaign.json: /sampling/runs: must be >= 1") &&
+                             Catch::Contains("/sampling/seed: must be >= 0") &&
+                             Catch::Contains("/sampling/method"));
   }
-  CHECK_THROWS_AS(MakeRunPlan(json::parse(R"({"sampling": {"runs": "many"}})"), Base(), "c.json"),
-                  config::ConfigErrors);
+  CHECK_THROWS_AS(Campaign(R"({"sampling": {"runs": "many"}})"), config::ConfigErrors);
+  // A seed beyond 2^63 - 1 passes the schema's integer rule and is refused by the plan.
+  CHECK_THAT(Errors(R"({"sampling": {"seed": 9223372036854775808}})"),
+             Catch::Contains("/sampling/seed: must be an integer >= 0"));
   // A draw outside the option's range names the run and asks for truncation.
   CHECK_THAT(Errors(R"({"dispersions": [{"pointer": "/vehicle/fuselage/mass", "distribution": "normal",
       "mean": "1.5 kg", "stddev": "1 kg"}], "sampling": {"runs": 50}})"),
@@ -461,7 +466,7 @@ TEST_CASE("plan cost for 10^5 runs", "[.bench]") {
     c["sampling"] = {{"method", method}, {"runs", 100000}, {"seed", 1}};
     Base();  // loaded once, outside the timing
     const auto t0 = std::chrono::steady_clock::now();
-    const RunPlan p = MakeRunPlan(c, Base(), "c.json");
+    const RunPlan p = MakeRunPlan(ReadPlanSpec(Campaign(c.dump())), Base(), "c.json");
     const auto t1 = std::chrono::steady_clock::now();
     for (int i = 0; i < 1000; ++i) ApplyRun(Base(), p, p.rows[static_cast<std::size_t>(i)]);
     const auto t2 = std::chrono::steady_clock::now();
