@@ -106,7 +106,7 @@ inline constexpr const char* kWorkerResultTag = "rotorsweep-result ";
 struct LocalExecutorOptions {
   WorkerCommand command;
   int workers = 1;           // >= 1
-  double timeout = 600;      // s per attempt
+  double timeout = 0;        // s per attempt, > 0 (the campaign's execution.timeout)
   // How an attempt's process starts. Set: it is fork()ed from this (single-threaded) process and
   // calls run_in_child(task) — WorkerRun on the campaign already in memory — then _exit()s with
   // its WorkerExit code; the child is in its own process group, dies with its parent

@@ -57,20 +57,21 @@ nlohmann::json ReportToJson(const RunReport& r) {
           {"exit_code", r.exit_code}, {"signal", r.signal}, {"log", r.log.string()}};
 }
 
+// The inverse of ReportToJson (every field is always sent).
 RunReport ReportFromJson(const nlohmann::json& j) {
   RunReport r;
-  r.task = {j.value("run", std::int64_t{0}), j.value("attempt", 1)};
-  r.failure = static_cast<FailureKind>(j.value("failure", 0));
-  r.has_file = j.value("has_file", false);
-  r.disk_full = j.value("disk_full", false);
-  r.interrupted = j.value("interrupted", false);
-  r.status = j.value("status", "");
-  r.reason = j.value("reason", "");
-  r.wall = j.value("wall", 0.0);
-  r.worker = j.value("worker", "");
-  r.exit_code = j.value("exit_code", -1);
-  r.signal = j.value("signal", 0);
-  r.log = j.value("log", "");
+  r.task = {j.at("run").get<std::int64_t>(), j.at("attempt").get<int>()};
+  r.failure = static_cast<FailureKind>(j.at("failure").get<int>());
+  r.has_file = j.at("has_file").get<bool>();
+  r.disk_full = j.at("disk_full").get<bool>();
+  r.interrupted = j.at("interrupted").get<bool>();
+  r.status = j.at("status").get<std::string>();
+  r.reason = j.at("reason").get<std::string>();
+  r.wall = j.at("wall").get<double>();
+  r.worker = j.at("worker").get<std::string>();
+  r.exit_code = j.at("exit_code").get<int>();
+  r.signal = j.at("signal").get<int>();
+  r.log = j.at("log").get<std::string>();
   return r;
 }
 
@@ -137,7 +138,7 @@ class MpiExecutor final : public Executor {
             Send(m->source, kWait);
           }
         } else if (m->tag == kStarted && busy[r]) {
-          queue.Started(*busy[r], fmt::format("{} rank {}", m->body.value("worker", ""), m->source));
+          queue.Started(*busy[r], fmt::format("{} rank {}", m->body.at("worker").get<std::string>(), m->source));
         } else if (m->tag == kReport) {
           busy[r].reset();
           RunReport report = ReportFromJson(m->body);
@@ -172,7 +173,7 @@ class RemoteQueue final : public RunQueue {
     Send(0, kRequest);
     for (;;) {
       if (std::optional<Message> m = Poll(0, MPI_ANY_TAG)) {
-        if (m->tag == kTask) return RunTask{m->body.value("run", std::int64_t{0}), m->body.value("attempt", 1)};
+        if (m->tag == kTask) return RunTask{m->body.at("run").get<std::int64_t>(), m->body.at("attempt").get<int>()};
         if (m->tag == kStop) {
           stopped_ = true;
           return std::nullopt;
@@ -228,10 +229,11 @@ int MpiServeRuns() {
   }
   if (m->tag == kStop) return 0;
   LocalExecutorOptions local;
-  local.command.executable = m->body.value("exe", "");
-  local.command.out_dir = m->body.value("out", "");
+  // kConfig carries all three: the worker command and the campaign's execution.timeout.
+  local.command.executable = m->body.at("exe").get<std::string>();
+  local.command.out_dir = m->body.at("out").get<std::string>();
   local.workers = 1;
-  local.timeout = m->body.value("timeout", 600.0);
+  local.timeout = m->body.at("timeout").get<double>();
   RemoteQueue queue;
   try {
     MakeLocalExecutor(local)->Drive(queue);

@@ -70,7 +70,7 @@ struct SlurmOptions {
 struct SlurmExecutorOptions {
   WorkerCommand command;
   SlurmOptions slurm;
-  double timeout = 600;  // s per attempt (execution.timeout), enforced in the task by timeout(1)
+  double timeout = 0;    // s per attempt (execution.timeout), enforced in the task by timeout(1)
   std::string campaign_hash;
 };
 
