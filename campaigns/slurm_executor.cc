@@ -23,6 +23,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "campaigns/layout/atomic_file.h"
 #include "campaigns/print_stderr.h"
 #include "campaigns/store.h"
 #include "campaigns/worker.h"
@@ -109,16 +110,9 @@ std::string Quote(const std::string& s) {
   return q + "'";
 }
 
-void WriteFileAtomically(const fs::path& path, const std::string& text, bool executable) {
-  const fs::path tmp = path.string() + fmt::format(".tmp.{}", ::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  if (executable) fs::permissions(tmp, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
-  fs::rename(tmp, path);
+// Batch scripts and tables through the layout library's atomic writer (fsync'd, O_EXCL|O_NOFOLLOW).
+void WriteSlurmFile(const fs::path& path, const std::string& text, bool executable) {
+  WriteFileAtomically(path, text, executable ? 0755 : 0644);
 }
 
 void AppendLine(const fs::path& path, const nlohmann::json& j) {
@@ -129,17 +123,6 @@ void AppendLine(const fs::path& path, const nlohmann::json& j) {
   ::close(fd);
   if (n != static_cast<ssize_t>(line.size()))
     throw std::runtime_error(fmt::format("cannot append to {}", path.string()));
-}
-
-std::vector<nlohmann::json> ReadJsonLines(const fs::path& path) {
-  std::vector<nlohmann::json> lines;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_object()) lines.push_back(std::move(j));
-  }
-  return lines;
 }
 
 // "0-4,8-9%2" / "7" / "N/A" -> task indices.
@@ -241,8 +224,8 @@ class SlurmExecutor final : public Executor {
     max_array_ = o_.slurm.max_array_size > 0 ? o_.slurm.max_array_size : QueryMaxArraySize();
     for (const char* sub : {"", "journal", "logs"}) fs::create_directories(dir_ / sub);
     if (!fs::exists(dir_ / "options.json"))
-      WriteFileAtomically(dir_ / "options.json", o_.slurm.ToJson().dump(2) + "\n", false);
-    for (const auto& line : ReadJsonLines(dir_ / "jobs.jsonl"))
+      WriteSlurmFile(dir_ / "options.json", o_.slurm.ToJson().dump(2) + "\n", false);
+    for (const auto& line : ReadJournal(dir_ / "jobs.jsonl"))
       next_index_ = std::max(next_index_, line.value("index", 0) + 1);
     next_index_ = std::max(next_index_, 1);
   }
@@ -329,11 +312,11 @@ class SlurmExecutor final : public Executor {
           line += fmt::format("{}{}:{}", line.empty() ? "" : " ", t.run_id, t.attempt);
         table += line + "\n";
       }
-      WriteFileAtomically(dir_ / (stem + ".runs"), table, false);
+      WriteSlurmFile(dir_ / (stem + ".runs"), table, false);
       const std::string array_arg = fmt::format(
           "0-{}{}", size - 1, o_.slurm.max_running > 0 ? fmt::format("%{}", o_.slurm.max_running) : "");
       const fs::path script = dir_ / (stem + ".sh");
-      WriteFileAtomically(script, ArrayScript(stem, size, array_arg), true);
+      WriteSlurmFile(script, ArrayScript(stem, size, array_arg), true);
       const std::string job = Submit({"sbatch", "--parsable", "--array=" + array_arg, script.string()});
       AppendLine(dir_ / "jobs.jsonl", {{"kind", "array"}, {"index", index}, {"job", job},
                                        {"script", script.string()}, {"tasks", size},
@@ -380,7 +363,7 @@ class SlurmExecutor final : public Executor {
         fmt::arg("dep", dependency), fmt::arg("script", script.string()), fmt::arg("name", job_name_),
         fmt::arg("logs", (dir_ / "logs").string()), fmt::arg("lines", SbatchLines(o_.slurm)),
         fmt::arg("exe", Quote(o_.command.executable)), fmt::arg("out", Quote(o_.command.out_dir.string())));
-    WriteFileAtomically(script, text, true);
+    WriteSlurmFile(script, text, true);
     const std::string job = Submit({"sbatch", "--parsable", "--dependency=" + dependency, script.string()});
     AppendLine(dir_ / "jobs.jsonl", {{"kind", "reduce"}, {"index", index}, {"job", job},
                                      {"script", script.string()}, {"after", arrays}, {"time", UnixNow()}});
@@ -786,7 +769,7 @@ std::optional<SlurmQueueState> QuerySlurmQueue(const fs::path& out_dir) {
   const fs::path jobs_file = out_dir / "slurm" / "jobs.jsonl";
   if (!fs::exists(jobs_file)) return std::nullopt;
   std::set<std::string> ours;
-  for (const auto& line : ReadJsonLines(jobs_file))
+  for (const auto& line : ReadJournal(jobs_file))
     if (line.value("kind", "") == "array") ours.insert(line.value("job", ""));
   SlurmQueueState state;
   const FrozenCampaign frozen = OpenCampaignDirectory(out_dir);

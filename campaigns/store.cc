@@ -16,6 +16,7 @@
 #include <fstream>
 #include <functional>
 
+#include "campaigns/layout/atomic_file.h"
 #include "campaigns/sha256.h"
 #include "core/output/run_file.h"
 #include "core/version.h"
@@ -33,101 +34,30 @@ std::string IsoUtcNow() {
   return buffer;
 }
 
-void FsyncFd(const fs::path& p, bool directory) {
-  const int fd = ::open(p.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
-// Creates a new temporary file beside `path` under a name no other process uses
-// (`<name>.tmp.<pid>.<n>`, O_CREAT|O_EXCL|O_NOFOLLOW: a planted file or link of that name is never
-// opened). Returns the descriptor and sets `tmp`.
-int CreateUniqueTemporary(const fs::path& path, fs::path& tmp) {
-  for (int n = 0; n < 1000; ++n) {
-    tmp = path.string() + fmt::format(".tmp.{}.{}", ::getpid(), n);
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-    if (fd >= 0) return fd;
-    if (errno != EEXIST) {
-      throw StoreError(fmt::format("cannot create {}: {}", tmp.string(), std::strerror(errno)), false);
-    }
-  }
-  throw StoreError(fmt::format("cannot create a temporary file beside {}", path.string()), false);
-}
-
-// fsync and close `fd`, rename `tmp` to `path`, fsync the folder; removes `tmp` on failure.
-void CommitTemporary(int fd, const fs::path& tmp, const fs::path& path) {
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw StoreError(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(err)), false);
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw StoreError(fmt::format("cannot rename {}: {}", tmp.string(), std::strerror(err)), false);
-  }
-  FsyncFd(path.parent_path().empty() ? fs::path(".") : path.parent_path(), true);
-}
-
-// Writes `text` to `path` through a unique temporary, fsync, rename, fsync of the folder.
-void WriteFileAtomically(const fs::path& path, const std::string& text) {
-  fs::path tmp;
-  const int fd = CreateUniqueTemporary(path, tmp);
-  std::size_t written = 0;
-  while (written < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : EIO;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw StoreError(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(err)), false);
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  CommitTemporary(fd, tmp, path);
-}
-
-// Writes a file through `write(path)` (a writer that takes a path) into a unique temporary: the
-// writer gets /proc/self/fd/N, which names the file just created, not whatever a name resolves to.
-void WriteFileAtomicallyWith(const fs::path& path, const std::function<void(const std::string&)>& write) {
-  fs::path tmp;
-  const int fd = CreateUniqueTemporary(path, tmp);
+// The layout library's atomic writer and no-follow reader, their failures as StoreError: an I/O
+// failure while writing, the user's to fix (bad_input) while reading.
+void WriteStoreFile(const fs::path& path, const std::string& text) {
   try {
-    write(fmt::format("/proc/self/fd/{}", fd));
-  } catch (const std::exception& e) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw StoreError(fmt::format("cannot write {}: {}", path.string(), e.what()), false);
+    campaigns::WriteFileAtomically(path, text);
+  } catch (const LayoutError& e) {
+    throw StoreError(e.what(), false);
   }
-  CommitTemporary(fd, tmp, path);
 }
 
-// The text of the regular file `path`, opened without following a link. Throws StoreError (bad_input).
-std::string ReadTextNoFollow(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) throw StoreError(fmt::format("cannot read {}: {}", path.string(), std::strerror(errno)), true);
-  struct stat st{};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw StoreError(fmt::format("cannot read {}: not a regular file", path.string()), true);
+void WriteStoreFileWith(const fs::path& path, const std::function<void(const std::string&)>& write) {
+  try {
+    campaigns::WriteFileAtomicallyWith(path, write);
+  } catch (const LayoutError& e) {
+    throw StoreError(e.what(), false);
   }
-  std::string text;
-  char buffer[65536];
-  while (true) {
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      throw StoreError(fmt::format("cannot read {}: {}", path.string(), std::strerror(err)), true);
-    }
-    if (n == 0) break;
-    text.append(buffer, static_cast<std::size_t>(n));
+}
+
+std::string ReadStoreText(const fs::path& path) {
+  try {
+    return campaigns::ReadTextNoFollow(path);
+  } catch (const LayoutError& e) {
+    throw StoreError(e.what(), true);
   }
-  ::close(fd);
-  return text;
 }
 
 // The campaign's own names: what each must be when present.
@@ -136,9 +66,9 @@ struct OwnName {
   bool directory;
 };
 constexpr OwnName kOwnNames[] = {
-    {"campaign.json", false}, {"plan.csv", false},    {"plan.json", false}, {"journal.jsonl", false},
-    {".lock", false},         {"summary.h5", false},  {"summary.csv", false},
-    {"runs", true},           {"logs", true},         {"report", true},     {"slurm", true},
+    {kCampaignFileName, false}, {kPlanCsvName, false},   {kPlanJsonName, false}, {kJournalName, false},
+    {kLockName, false},         {kSummaryH5Name, false}, {kSummaryCsvName, false},
+    {kRunsDirName, true},       {kLogsDirName, true},    {kReportDirName, true}, {kSlurmDirName, true},
 };
 
 // Whether `name` is something an earlier claim or `sample --out` leaves in a directory that holds
@@ -238,9 +168,6 @@ std::string WritableReason(const fs::path& dir) {
 
 }  // namespace
 
-std::string RunFileName(std::int64_t run_id) { return fmt::format("{:06d}.h5", run_id); }
-std::string LogFileName(std::int64_t run_id) { return fmt::format("{:06d}.log", run_id); }
-
 double UnixNow() {
   using namespace std::chrono;
   return duration<double>(system_clock::now().time_since_epoch()).count();
@@ -300,7 +227,7 @@ bool CheckDirectoryImpl(const fs::path& dir, const std::string& hash, bool holdi
   const fs::path frozen = dir / "campaign.json";
   bool same = false;
   if (fs::exists(fs::symlink_status(frozen, ec))) {
-    const nlohmann::json doc = nlohmann::json::parse(ReadTextNoFollow(frozen), nullptr, false);
+    const nlohmann::json doc = nlohmann::json::parse(ReadStoreText(frozen), nullptr, false);
     const std::string other = doc.is_object() && doc.contains("hash") && doc["hash"].is_string()
                                   ? doc["hash"].get<std::string>() : std::string("unreadable");
     if (other != hash) {
@@ -357,8 +284,8 @@ namespace {
 
 // plan.csv and plan.json into `dir` (which the caller holds).
 void WritePlanFilesLocked(const fs::path& dir, const dispersions::RunPlan& plan) {
-  WriteFileAtomicallyWith(dir / "plan.csv", [&plan](const std::string& p) { dispersions::WritePlanCsv(p, plan); });
-  WriteFileAtomicallyWith(dir / "plan.json", [&plan](const std::string& p) { dispersions::WritePlanJson(p, plan); });
+  WriteStoreFileWith(dir / "plan.csv", [&plan](const std::string& p) { dispersions::WritePlanCsv(p, plan); });
+  WriteStoreFileWith(dir / "plan.json", [&plan](const std::string& p) { dispersions::WritePlanJson(p, plan); });
 }
 
 }  // namespace
@@ -390,7 +317,7 @@ ClaimedCampaign ClaimCampaignDirectory(const fs::path& dir, const LoadedCampaign
                           {"campaign", loaded.campaign}};
     // The plan first: a directory with campaign.json is a campaign, and it is complete.
     WritePlanFilesLocked(dir, loaded.plan);
-    WriteFileAtomically(dir / "campaign.json", doc.dump(1) + "\n");
+    WriteStoreFile(dir / "campaign.json", doc.dump(1) + "\n");
   }
   claimed.frozen = OpenCampaignDirectory(dir);
   return claimed;
@@ -409,29 +336,29 @@ ClaimedCampaign ReclaimCampaignDirectory(const fs::path& dir) {
 }
 
 FrozenCampaign OpenCampaignDirectory(const fs::path& dir) {
-  const fs::path path = dir / "campaign.json";
+  const fs::path path = CampaignPaths{dir}.CampaignFile();
   std::error_code ec;
   if (!fs::exists(fs::symlink_status(path, ec))) {
     throw StoreError(fmt::format("{}: no campaign.json: not a campaign directory", dir.string()), true);
   }
   CheckOwnNames(dir);
-  const nlohmann::json doc = nlohmann::json::parse(ReadTextNoFollow(path), nullptr, false);
-  if (!doc.is_object() || !doc.contains("campaign") || !doc.contains("hash") ||
-      !doc["hash"].is_string()) {
+  CampaignFileRead read = ReadCampaignFile(path);
+  if (read.status == CampaignFileRead::Status::kUnreadable) throw StoreError(read.error, true);
+  if (read.status != CampaignFileRead::Status::kOk) {
     throw StoreError(fmt::format("{}: not a readable frozen campaign", path.string()), true);
   }
-  if (doc.value("format_version", 0) != kCampaignFormatVersion) {
+  if (read.file.format_version != kCampaignFormatVersion) {
     throw StoreError(fmt::format("{}: format_version {} is not supported (this build reads {})",
-                                 path.string(), doc.value("format_version", 0),
+                                 path.string(), read.file.format_version,
                                  kCampaignFormatVersion), true);
   }
   FrozenCampaign frozen;
   frozen.dir = dir;
-  frozen.campaign = doc["campaign"];
-  frozen.hash = doc["hash"].get<std::string>();
-  frozen.tool_version = doc.value("tool_version", "");
-  frozen.git_revision = doc.value("git_revision", "");
-  frozen.created = doc.value("created", "");
+  frozen.campaign = std::move(read.file.campaign);
+  frozen.hash = std::move(read.file.hash);
+  frozen.tool_version = std::move(read.file.tool_version);
+  frozen.git_revision = std::move(read.file.git_revision);
+  frozen.created = std::move(read.file.created);
   const std::string actual = CampaignHash(frozen.campaign);
   if (actual != frozen.hash) {
     throw StoreError(fmt::format("{}: the campaign was changed after it was frozen (stored hash "
@@ -581,18 +508,6 @@ bool Journal::Sync() {
 
 void Journal::SyncIfOlder(double seconds) {
   if (UnixNow() - last_sync_ >= seconds) Sync();
-}
-
-std::vector<nlohmann::json> ReadJournal(const fs::path& path) {
-  std::vector<nlohmann::json> events;
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    nlohmann::json e = nlohmann::json::parse(line, nullptr, false);
-    if (e.is_object()) events.push_back(std::move(e));
-  }
-  return events;
 }
 
 // ------------------------------------------------------------------------------------ lock

@@ -2,7 +2,7 @@
 // The campaign directory OUT/ (docs/dev/campaign-contract.md, docs/campaigns.md):
 //
 //   campaign.json   frozen normalized campaign + hash, written once, under the lock (unique
-//                   O_EXCL|O_NOFOLLOW temporary + fsync + rename)
+//                   O_EXCL|O_NOFOLLOW temporary + fsync + rename: campaigns/layout/atomic_file.h)
 //   plan.csv/.json  the run table (dispersions::WritePlanCsv / WritePlanJson)
 //   journal.jsonl   append-only event log, one writer (the supervisor): O_APPEND writes of whole
 //                   lines, fsync at campaign start/stop and at most once a second otherwise
@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "campaigns/campaign_schema.h"
+#include "campaigns/layout/layout.h"
 
 namespace rotorsweep::campaigns {
 
@@ -47,9 +48,7 @@ class StoreError : public std::runtime_error {
   bool bad_input_;
 };
 
-/// "000042.h5" / "000042.log".
-std::string RunFileName(std::int64_t run_id);
-std::string LogFileName(std::int64_t run_id);
+// Names, paths, RunFileName, LogFileName and ReadJournal: campaigns/layout/layout.h.
 
 /// The frozen campaign of a directory (campaign.json).
 struct FrozenCampaign {
@@ -58,9 +57,9 @@ struct FrozenCampaign {
   std::string hash;
   std::string tool_version, git_revision, created;
 
-  std::filesystem::path RunPath(std::int64_t run_id) const { return dir / "runs" / RunFileName(run_id); }
-  std::filesystem::path LogPath(std::int64_t run_id) const { return dir / "logs" / LogFileName(run_id); }
-  std::filesystem::path JournalPath() const { return dir / "journal.jsonl"; }
+  std::filesystem::path RunPath(std::int64_t run_id) const { return CampaignPaths{dir}.Run(run_id); }
+  std::filesystem::path LogPath(std::int64_t run_id) const { return CampaignPaths{dir}.Log(run_id); }
+  std::filesystem::path JournalPath() const { return CampaignPaths{dir}.Journal(); }
 };
 
 /// Checks that `dir` can take the campaign with `hash`, without writing anything lasting: it does
@@ -126,9 +125,6 @@ class Journal {
   int last_errno_ = 0;
   double last_sync_ = 0;
 };
-
-/// Every complete line of a journal (a torn last line is skipped).
-std::vector<nlohmann::json> ReadJournal(const std::filesystem::path& path);
 
 /// Exclusive advisory lock on OUT/.lock held for the life of the object (flock, released by the
 /// kernel if the process dies). .lock is opened O_NOFOLLOW and must be a regular file with one

@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 
+#include "campaigns/layout/layout.h"
 #include "core/output/run_file.h"
 
 #include <sys/wait.h>
@@ -29,10 +30,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-struct JournalEntry {
-  std::string event, status, failure, reason;
-};
-
 struct RawRun {
   std::map<std::string, double> numbers;
   std::map<std::string, std::string> units;
@@ -41,29 +38,6 @@ struct RawRun {
   double trade_cell = NAN;
   std::vector<double> time, p_WB, rpy;  // kept only while computing clearance
 };
-
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') { cur += '"'; ++i; }
-      else if (c == '"') quoted = false;
-      else cur += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
 
 double ParseNumber(const std::string& s) {
   if (s.empty()) return NAN;
@@ -81,27 +55,25 @@ CampaignInfo LoadCampaign(const fs::path& dir, std::vector<std::string>& warning
   info.dir = dir;
   if (!fs::is_directory(dir))
     throw NotACampaignError(fmt::format("{} is not a campaign directory: not a directory", dir.string()));
-  const fs::path cj = dir / "campaign.json";
+  const campaigns::CampaignPaths paths{dir};
+  const fs::path cj = paths.CampaignFile();
   if (!fs::is_regular_file(cj))
     throw NotACampaignError(fmt::format(
         "{} is not a campaign directory: it has no campaign.json (made by `rotorsweep run`)", dir.string()));
-  Json j;
-  try {
-    std::ifstream in(cj);
-    j = Json::parse(in);
-  } catch (const std::exception& e) {
-    throw NotACampaignError(fmt::format("{}: not valid JSON ({})", cj.string(), e.what()));
-  }
-  if (!j.is_object() || !j.contains("hash") || !j["hash"].is_string() || !j.contains("campaign") ||
-      !j["campaign"].is_object())
+  campaigns::CampaignFileRead read = campaigns::ReadCampaignFile(cj);
+  using Status = campaigns::CampaignFileRead::Status;
+  if (read.status == Status::kUnreadable) throw NotACampaignError(read.error);
+  if (read.status == Status::kNotJson)
+    throw NotACampaignError(fmt::format("{}: not valid JSON ({})", cj.string(), read.error));
+  if (read.status != Status::kOk || !read.file.campaign.is_object())
     throw NotACampaignError(fmt::format("{}: not a campaign file (needs \"hash\" and \"campaign\")", cj.string()));
-  info.hash = j["hash"].get<std::string>();
-  info.tool_version = j.value("tool_version", "");
-  info.git_revision = j.value("git_revision", "");
-  info.created = j.value("created", "");
-  info.campaign = j["campaign"];
+  info.hash = std::move(read.file.hash);
+  info.tool_version = std::move(read.file.tool_version);
+  info.git_revision = std::move(read.file.git_revision);
+  info.created = std::move(read.file.created);
+  info.campaign = std::move(read.file.campaign);
   info.description = info.campaign.value("description", "");
-  const fs::path pj = dir / "plan.json";
+  const fs::path pj = paths.PlanJson();
   if (fs::is_regular_file(pj)) {
     try {
       std::ifstream in(pj);
@@ -113,40 +85,19 @@ CampaignInfo LoadCampaign(const fs::path& dir, std::vector<std::string>& warning
       info.plan = nullptr;
     }
   }
-  info.has_plan_csv = fs::is_regular_file(dir / "plan.csv");
-  info.has_journal = fs::is_regular_file(dir / "journal.jsonl");
+  info.has_plan_csv = fs::is_regular_file(paths.PlanCsv());
+  info.has_journal = fs::is_regular_file(paths.Journal());
   return info;
 }
 
-std::map<std::int64_t, JournalEntry> ReadJournal(const fs::path& file, std::vector<std::string>& warnings) {
-  std::map<std::int64_t, JournalEntry> last;
-  std::ifstream in(file);
-  std::string line;
-  int lineno = 0, bad = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty()) continue;
-    Json j;
-    try {
-      j = Json::parse(line);
-    } catch (const std::exception&) {
-      ++bad;
-      continue;
-    }
-    if (!j.is_object() || !j.contains("run") || !j["run"].is_number_integer()) continue;
-    JournalEntry& e = last[j["run"].get<std::int64_t>()];
-    e.event = j.value("event", "");
-    e.status = j.value("status", "");
-    e.failure = j.value("failure", "");
-    e.reason = j.value("reason", "");
-  }
-  if (bad > 0)
+// The journal's last event of each run; a warning for unreadable lines.
+std::map<std::int64_t, campaigns::RunJournalState> ReadJournal(const fs::path& file, std::vector<std::string>& warnings) {
+  const campaigns::JournalLines lines = campaigns::ReadJournalLines(file);
+  if (lines.unreadable > 0)
     warnings.push_back(fmt::format("{}: {} unreadable line(s) skipped (a campaign still writing its "
-                                   "journal can leave a partial last line)", file.string(), bad));
-  return last;
+                                   "journal can leave a partial last line)", file.string(), lines.unreadable));
+  return campaigns::LastEventOfEachRun(lines.events);
 }
-
-std::string RunFileName(std::int64_t id) { return fmt::format("{:06d}.h5", id); }
 
 void ReadTrajectory(const output::RunFileReader& r, RawRun& raw) {
   const auto names = r.SignalNames();
@@ -335,6 +286,7 @@ int SummaryTable::DerivedIndex(const std::string& name) const {
 ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   ReduceResult res;
+  const campaigns::CampaignPaths paths{dir};
   res.info = LoadCampaign(dir, res.warnings);
   const Json analysis_json =
       res.info.campaign.contains("analysis") ? res.info.campaign["analysis"] : Json::object();
@@ -346,17 +298,17 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
   std::vector<std::int64_t> ids, cells;
   std::vector<std::vector<double>> plan_inputs;
   if (res.info.has_plan_csv) {
-    std::ifstream in(dir / "plan.csv");
+    std::ifstream in(paths.PlanCsv());
     std::string line;
     std::getline(in, line);
-    const auto header = SplitCsvLine(line);
+    const auto header = campaigns::SplitCsvLine(line);
     if (header.size() < 3 || header[0] != "run_id" || header[1] != "cell")
       throw NotACampaignError(fmt::format("{}: header must start with run_id,cell,seed",
-                                          (dir / "plan.csv").string()));
+                                          paths.PlanCsv().string()));
     for (std::size_t c = 3; c < header.size(); ++c) table.inputs.push_back({header[c], "", "", "dispersion"});
     while (std::getline(in, line)) {
       if (line.empty() || line == "\r") continue;
-      const auto f = SplitCsvLine(line);
+      const auto f = campaigns::SplitCsvLine(line);
       const double id = ParseNumber(f[0]);
       if (!std::isfinite(id)) {
         res.warnings.push_back(fmt::format("plan.csv: row '{}' has no run id; skipped", line.substr(0, 40)));
@@ -370,8 +322,8 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
     }
   } else {
     res.warnings.push_back("no plan.csv: the planned runs are taken to be the run files present");
-    if (fs::is_directory(dir / "runs"))
-      for (const auto& e : fs::directory_iterator(dir / "runs")) {
+    if (fs::is_directory(paths.RunsDir()))
+      for (const auto& e : fs::directory_iterator(paths.RunsDir())) {
         const auto name = e.path().filename().string();
         if (e.path().extension() != ".h5" || output::IsTemporaryRunFile(e.path())) continue;
         const double id = ParseNumber(name.substr(0, name.size() - 3));
@@ -391,8 +343,8 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
           c.kind = in.value("kind", "dispersion");
         }
 
-  const auto journal = res.info.has_journal ? ReadJournal(dir / "journal.jsonl", res.warnings)
-                                            : std::map<std::int64_t, JournalEntry>{};
+  const auto journal = res.info.has_journal ? ReadJournal(paths.Journal(), res.warnings)
+                                            : std::map<std::int64_t, campaigns::RunJournalState>{};
   if (!options.trajectory_dir.empty()) fs::create_directories(options.trajectory_dir);
 
   // Which runs keep a downsampled track for the report.
@@ -417,7 +369,7 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
       RawRun& raw = raws[i];
       row.run_id = ids[i];
       row.cell = cells[i];
-      const fs::path file = dir / "runs" / RunFileName(ids[i]);
+      const fs::path file = paths.Run(ids[i]);
       std::error_code ec;
       if (fs::exists(file, ec)) {
         try {

@@ -1,7 +1,6 @@
 #include "reduce/report.h"
 
 #include <fmt/core.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -11,6 +10,8 @@
 #include <sstream>
 #include <utility>
 #include <vector>
+
+#include "campaigns/layout/atomic_file.h"
 
 namespace rotorsweep::reduce {
 namespace {
@@ -109,16 +110,6 @@ std::string FillTemplate(const std::string& page, const std::vector<std::pair<st
   return out;
 }
 
-void WriteAtomically(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + fmt::format(".tmp.{}", static_cast<long>(getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, file);
-}
-
 Json Num(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 }  // namespace
@@ -179,8 +170,8 @@ void WriteReport(const ReduceResult& r, const fs::path& report_dir, const fs::pa
        {"/*@vega-lite@*/", ScriptSafe(ReadText(web / "vega-lite/build/vega-lite.min.js"))},
        {"/*@vega-embed@*/", ScriptSafe(ReadText(web / "vega-embed/build/vega-embed.min.js"))},
        {"/*@data@*/", JsonSafe(data.dump(-1, ' ', false, Json::error_handler_t::replace))}});
-  WriteAtomically(report_dir / "report.json", data.dump(1, ' ', false, Json::error_handler_t::replace));
-  WriteAtomically(report_dir / "index.html", page);
+  campaigns::WriteFileAtomically(report_dir / "report.json", data.dump(1, ' ', false, Json::error_handler_t::replace));
+  campaigns::WriteFileAtomically(report_dir / "index.html", page);
 }
 
 }  // namespace rotorsweep::reduce

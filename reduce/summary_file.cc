@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "campaigns/layout/atomic_file.h"
 #include "reduce/reduce.h"
 
 namespace rotorsweep::reduce {
@@ -92,13 +93,14 @@ std::string CsvField(const std::string& s) {
 
 std::string CsvNumber(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : std::string(); }
 
-void WriteH5(const ReduceResult& r, const fs::path& file) {
+// Writes summary.h5 into `open_path` (the atomic file's /proc/self/fd/N); `file` names it in errors.
+void WriteH5(const ReduceResult& r, const std::string& open_path, const fs::path& file) {
   const SummaryTable& t = r.table;
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
 #if H5_VERSION_GE(1, 10, 7)
   H5Pset_file_locking(fapl, false, true);
 #endif
-  const hid_t f = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  const hid_t f = H5Fcreate(open_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
   H5Pclose(fapl);
   if (f < 0) throw std::runtime_error("cannot create " + file.string());
   try {
@@ -181,9 +183,10 @@ void WriteH5(const ReduceResult& r, const fs::path& file) {
   if (H5Fclose(f) < 0) throw std::runtime_error("cannot close " + file.string());
 }
 
-void WriteCsv(const ReduceResult& r, const fs::path& file) {
+// Writes summary.csv into `open_path`; `file` names it in errors.
+void WriteCsv(const ReduceResult& r, const std::string& open_path, const fs::path& file) {
   const SummaryTable& t = r.table;
-  std::ofstream out(file);
+  std::ofstream out(open_path);
   std::string h = "run_id,cell,state,outcome,reason,failure";
   for (const auto& c : t.inputs) {
     h += ',';
@@ -234,21 +237,19 @@ void WriteSummary(const ReduceResult& r) {
   void* data;
   H5Eget_auto2(H5E_DEFAULT, &func, &data);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const fs::path h5 = r.info.dir / "summary.h5", csv = r.info.dir / "summary.csv";
-  const fs::path h5tmp = r.info.dir / "summary.h5.tmp", csvtmp = r.info.dir / "summary.csv.tmp";
+  const campaigns::CampaignPaths paths{r.info.dir};
   try {
-    WriteH5(r, h5tmp);
-    WriteCsv(r, csvtmp);
+    // Both written before either replaces the old one; an exception removes both temporaries.
+    campaigns::AtomicFile h5(paths.SummaryH5()), csv(paths.SummaryCsv());
+    WriteH5(r, h5.FdPath(), h5.temporary());
+    WriteCsv(r, csv.FdPath(), csv.temporary());
+    H5Eset_auto2(H5E_DEFAULT, func, data);
+    h5.Commit();
+    csv.Commit();
   } catch (...) {
     H5Eset_auto2(H5E_DEFAULT, func, data);
-    std::error_code ec;
-    fs::remove(h5tmp, ec);
-    fs::remove(csvtmp, ec);
     throw;
   }
-  H5Eset_auto2(H5E_DEFAULT, func, data);
-  fs::rename(h5tmp, h5);
-  fs::rename(csvtmp, csv);
 }
 
 }  // namespace rotorsweep::reduce

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "campaigns/layout/layout.h"
 #include "core/output/run_file.h"
 #include "core/output/signals.h"
 
@@ -15,7 +16,8 @@ namespace rotorsweep::reduce {
 std::vector<Eigen::Vector2d> WriteSyntheticCampaign(const std::filesystem::path& dir, const SyntheticCampaignSpec& spec) {
   namespace fs = std::filesystem;
   using Json = nlohmann::json;
-  fs::create_directories(dir / "runs");
+  const campaigns::CampaignPaths paths{dir};
+  fs::create_directories(paths.RunsDir());
   const std::string hash = spec.hash.empty() ? fmt::format("synthetic{:016x}", spec.seed) : spec.hash;
   auto contains = [](const std::vector<std::int64_t>& v, std::int64_t id) {
     return std::find(v.begin(), v.end(), id) != v.end();
@@ -30,23 +32,23 @@ std::vector<Eigen::Vector2d> WriteSyntheticCampaign(const std::filesystem::path&
              {{"description", "synthetic campaign (reduce/synthetic.h)"},
               {"sampling", {{"method", "monte_carlo"}, {"runs", spec.runs}, {"seed", spec.seed}}},
               {"analysis", spec.analysis}}}};
-    std::ofstream(dir / "campaign.json") << cj.dump(2);
+    std::ofstream(paths.CampaignFile()) << cj.dump(2);
   }
   Json inputs = Json::array({{{"name", "environment.wind.speed"}, {"pointer", "/environment/wind/speed"},
                               {"unit", "m/s"}, {"kind", "dispersion"}},
                              {{"name", "vehicle.noise"}, {"pointer", "/vehicle/noise"}, {"unit", "1"}, {"kind", "dispersion"}}});
   Json cell_values = Json::array();
   for (int c = 0; c < spec.cells; ++c) cell_values.push_back(Json::array({c * spec.cell_shift_north}));
-  std::ofstream(dir / "plan.json") << Json{{"runs", spec.runs}, {"cells", spec.cells}, {"inputs", inputs},
+  std::ofstream(paths.PlanJson()) << Json{{"runs", spec.runs}, {"cells", spec.cells}, {"inputs", inputs},
                                            {"cell_values", cell_values}}.dump(2);
 
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const Eigen::Matrix2d L = spec.cov_NE.llt().matrixL();
-  std::ofstream plan(dir / "plan.csv");
+  std::ofstream plan(paths.PlanCsv());
   plan << "run_id,cell,seed,environment.wind.speed,vehicle.noise\n";
-  std::ofstream journal(dir / "journal.jsonl");
+  std::ofstream journal(paths.Journal());
   journal << Json{{"time", 0.0}, {"event", "campaign_started"}}.dump() << "\n";
   std::vector<Eigen::Vector2d> landed;
   const output::RunFileWriter writer({.deflate_level = spec.deflate_level, .fsync = false});
@@ -118,7 +120,7 @@ std::vector<Eigen::Vector2d> WriteSyntheticCampaign(const std::filesystem::path&
       }
       content.log = log.get();
     }
-    writer.Write(dir / "runs" / fmt::format("{:06d}.h5", id), content);
+    writer.Write(paths.Run(id), content);
     journal << Json{{"time", 1.0 * id}, {"event", "started"}, {"run", id}, {"attempt", 1}}.dump() << "\n";
     journal << Json{{"time", 1.0 * id + 0.5}, {"event", "finished"}, {"run", id}, {"attempt", 1}, {"status", a.status}}.dump()
             << "\n";
