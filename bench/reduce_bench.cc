@@ -87,9 +87,11 @@ int main(int argc, char** argv) {
       const double total = Seconds(t0);
       const double cpu = cpu_now() - c0;
       double evals = 0;
-      for (const auto& c : r.stats["clearance_runs"]) evals += c["evaluations"].get<double>();
+      std::size_t swept = 0;
+      if (r.stats.clearance_runs)
+        for (const auto& c : *r.stats.clearance_runs) evals += static_cast<double>(c.evaluations), ++swept;
       fmt::print("{:>7} {:>18} {:>10.2f} {:>10.2f} {:>10.2f} {:>10.2f} {:>12.0f} {:>9.0f}\n", n, m.name, r.read_seconds,
-                 r.analysis_seconds, total, cpu, n / total, evals / std::max<std::size_t>(1, r.stats["clearance_runs"].size()));
+                 r.analysis_seconds, total, cpu, n / total, evals / std::max<std::size_t>(1, swept));
     }
   }
   return 0;

@@ -22,110 +22,88 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kSensitivityAlpha = 0.05;
 const std::vector<double> kPercentiles = {0.01, 0.05, 0.5, 0.95, 0.99};
 
-Json Num(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
 double Probability(const Json& j, const std::string& context) {
   const double p = j.get<double>();
   if (!(p > 0 && p < 1)) throw std::invalid_argument(fmt::format("{} = {}: must be in (0, 1)", context, p));
   return p;
 }
 
-Json IntervalJson(const Interval& i) { return Json::array({i.lower, i.upper}); }
-
 // Distribution statistics of finite values, with order-statistic bounds at confidence C.
-Json MetricStats(std::vector<double> v, double C) {
+Distribution MetricStats(std::vector<double> v, double C) {
   const std::size_t total = v.size();
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
   std::sort(v.begin(), v.end());
-  Json j;
-  j["n"] = v.size();
-  j["n_without_value"] = total - v.size();
-  if (v.empty()) return j;
+  Distribution d;
+  d.n = v.size();
+  d.n_without_value = total - v.size();
+  if (v.empty()) return d;
   double sum = 0;
   for (double x : v) sum += x;
   const double mean = sum / v.size();
   double ss = 0;
   for (double x : v) ss += (x - mean) * (x - mean);
-  j["mean"] = Num(mean);
-  j["std"] = v.size() > 1 ? Num(std::sqrt(ss / (v.size() - 1))) : Json(nullptr);
-  j["min"] = Num(v.front());
-  j["max"] = Num(v.back());
-  Json ps = Json::array();
+  d.mean = mean;
+  if (v.size() > 1) d.std = std::sqrt(ss / (v.size() - 1));
+  d.min = v.front();
+  d.max = v.back();
   const int n = static_cast<int>(v.size());
   for (double P : kPercentiles) {
-    Json p;
-    p["p"] = P;
-    p["value"] = Num(SampleQuantile(v, P));
-    const auto up = QuantileUpperBoundRank(n, P, C);
-    const auto lo = QuantileLowerBoundRank(n, P, C);
-    p["upper_bound"] = up ? Num(v[*up - 1]) : Json(nullptr);
-    p["upper_rank"] = up ? Json(*up) : Json(nullptr);
-    p["lower_bound"] = lo ? Num(v[*lo - 1]) : Json(nullptr);
-    p["lower_rank"] = lo ? Json(*lo) : Json(nullptr);
-    ps.push_back(p);
+    PercentileBound b;
+    b.p = P;
+    b.value = SampleQuantile(v, P);
+    b.upper_rank = QuantileUpperBoundRank(n, P, C);
+    b.lower_rank = QuantileLowerBoundRank(n, P, C);
+    if (b.upper_rank) b.upper_bound = v[*b.upper_rank - 1];
+    if (b.lower_rank) b.lower_bound = v[*b.lower_rank - 1];
+    d.percentiles.push_back(b);
   }
-  j["percentiles"] = ps;
-  j["confidence"] = C;
-  return j;
+  d.confidence = C;
+  return d;
 }
 
-Json EllipseJson(const Ellipse& e, const Eigen::Vector2d& mean, const Eigen::Matrix2d& Sinv,
-                 const std::vector<Eigen::Vector2d>& pts, int attempted, double C) {
-  int inside = 0;
+EllipseResult MakeEllipse(const Ellipse& e, const Eigen::Vector2d& mean, const Eigen::Matrix2d& Sinv,
+                          const std::vector<Eigen::Vector2d>& pts, int attempted, double C) {
+  EllipseResult r;
   for (const auto& x : pts) {
     const Eigen::Vector2d d = x - mean;
-    if (d.dot(Sinv * d) <= e.k * e.k) ++inside;
+    if (d.dot(Sinv * d) <= e.k * e.k) ++r.inside;
   }
-  Json j{{"k", e.k},
-         {"semi_major", e.semi_major},
-         {"semi_minor", e.semi_minor},
-         {"full_major", 2 * e.semi_major},
-         {"full_minor", 2 * e.semi_minor},
-         {"azimuth_deg", e.azimuth * kRadToDeg},
-         {"area", e.area},
-         {"inside", inside},
-         {"of", attempted}};
+  r.k = e.k;
+  r.semi_major = e.semi_major;
+  r.semi_minor = e.semi_minor;
+  r.azimuth_deg = e.azimuth * kRadToDeg;
+  r.area = e.area;
+  r.of = attempted;
   if (attempted > 0) {
-    j["fraction_inside"] = static_cast<double>(inside) / attempted;
-    j["fraction_inside_cp"] = IntervalJson(ClopperPearson(inside, attempted, C));
+    r.fraction_inside = static_cast<double>(r.inside) / attempted;
+    r.fraction_inside_cp = ClopperPearson(r.inside, attempted, C);
   }
-  Json outline = Json::array();
-  for (const auto& p : EllipseOutline(mean, e)) outline.push_back({p.x(), p.y()});
-  j["outline"] = outline;
-  return j;
+  r.outline = EllipseOutline(mean, e);
+  return r;
 }
-
-struct Judged {
-  std::string verdict;  // pass | fail | not_demonstrable
-  std::string text;
-  int n = 0, failures = 0;
-  int needed = 0;
-  double bound = NAN;
-  double demonstrated = NAN;
-};
 
 std::string Pct(double p) { return fmt::format("{:g} %", 100.0 * p); }
 
-Judged JudgeBinomial(int k, int n, double R, double C) {
-  Judged j;
+RequirementCell JudgeBinomial(int k, int n, double R, double C) {
+  RequirementCell j;
   j.n = n;
   j.failures = k;
-  if (n > 0) j.demonstrated = ClopperPearsonLower(n - k, n, C);
+  if (n > 0) j.demonstrated_reliability = ClopperPearsonLower(n - k, n, C);
   const double q = 1.0 - R;
   if (n > 0 && BinomialCdf(k, n, q) <= 1.0 - C) {
-    j.verdict = "pass";
+    j.verdict = Verdict::kPass;
     j.text = fmt::format("pass: {} failure(s) in {} runs demonstrate R ≥ {} at {} confidence (R ≥ {:.4f})", k, n,
-                         Pct(R), Pct(C), j.demonstrated);
+                         Pct(R), Pct(C), j.demonstrated_reliability);
   } else if (n > 0 && k > 0 && 1.0 - BinomialCdf(k - 1, n, q) <= 1.0 - C) {
-    j.verdict = "fail";
+    j.verdict = Verdict::kFail;
     j.text = fmt::format("fail: {} failure(s) in {} runs show R < {} at {} confidence (upper bound R ≤ {:.4f})", k,
                          n, Pct(R), Pct(C), ClopperPearsonUpper(n - k, n, C));
   } else {
-    j.verdict = "not_demonstrable";
-    j.needed = RunsNeeded(R, C, k);
+    j.verdict = Verdict::kNotDemonstrable;
+    j.needed_runs = RunsNeeded(R, C, k);
     j.text = fmt::format("not demonstrable with {} runs — need at least {} (with at most {} failure(s)); "
                          "{} failure(s) in {} runs prove only R ≥ {:.4f} at {}",
-                         n, j.needed, k, k, n, n > 0 ? j.demonstrated : 0.0, Pct(C));
+                         n, j.needed_runs, k, k, n, n > 0 ? j.demonstrated_reliability : 0.0, Pct(C));
   }
   return j;
 }
@@ -210,10 +188,9 @@ AnalysisOptions AnalysisOptions::FromJson(const Json& a, const std::filesystem::
   return o;
 }
 
-Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryTable& t, bool& requirement_failed) {
-  requirement_failed = false;
+Statistics Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryTable& t) {
   const double C = an.confidence;
-  Json s;
+  Statistics s;
   // Provenance and counts.
   std::map<std::string, int> counts;
   int landed_all = 0;
@@ -227,29 +204,19 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
   char now[32];
   const std::time_t tt = std::time(nullptr);
   std::strftime(now, sizeof now, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&tt));
-  s["provenance"] = {{"campaign_dir", info.dir.string()},
-                     {"campaign_hash", info.hash},
-                     {"campaign_tool_version", info.tool_version},
-                     {"campaign_git_revision", info.git_revision},
-                     {"campaign_created", info.created},
-                     {"description", info.description},
-                     {"reduced_at", now},
-                     {"reduce_tool_version", std::string(Version())},
-                     {"reduce_git_revision", std::string(GitRevision())}};
-  s["counts"] = {{"planned", t.rows.size()},   {"done", counts["done"]},       {"failed", counts["failed"]},
-                 {"missing", counts["missing"]}, {"corrupt", counts["corrupt"]}, {"foreign", counts["foreign"]},
-                 {"landed", landed_all},         {"cells", K}};
-  Json aj{{"ellipse_probabilities", an.ellipse_probabilities}, {"confidence", C}};
-  if (an.target_NE) aj["target"] = {an.target_NE->x(), an.target_NE->y()};
-  if (an.airfield) {
-    Json v = Json::array();
-    for (const auto& p : an.airfield->vertices()) v.push_back({p.x(), p.y()});
-    aj["airfield"] = {{"vertices", v}, {"footprint_radius", an.footprint_radius}, {"area", an.airfield->Area()}};
-  }
-  if (an.clearance) aj["clearance"] = {{"threshold", an.clearance->threshold},
-                                      {"envelope_parts", an.clearance->envelope_B.size()},
-                                      {"obstacles", an.clearance->obstacles_W.size()}};
-  s["analysis"] = aj;
+  s.provenance = {.campaign_dir = info.dir.string(),
+                  .campaign_hash = info.hash,
+                  .campaign_tool_version = info.tool_version,
+                  .campaign_git_revision = info.git_revision,
+                  .campaign_created = info.created,
+                  .description = info.description,
+                  .reduced_at = now,
+                  .reduce_tool_version = std::string(Version()),
+                  .reduce_git_revision = std::string(GitRevision()),
+                  .warnings = {}};
+  s.counts = {.planned = t.rows.size(), .done = counts["done"], .failed = counts["failed"],
+              .missing = counts["missing"], .corrupt = counts["corrupt"], .foreign = counts["foreign"],
+              .landed = landed_all, .cells = K};
 
   const int iN = t.DerivedIndex(kDerivedNorth), iE = t.DerivedIndex(kDerivedEast), iM = t.DerivedIndex(kDerivedMargin),
             iC = t.DerivedIndex(kDerivedClearance);
@@ -269,30 +236,29 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
   // Rows per cell, in run-id order.
   std::vector<std::vector<const RunRow*>> by_cell(K);
   for (const auto& r : t.rows) by_cell[r.cell].push_back(&r);
-  // Cell design values (plan.json cell_values, else the trade inputs of the cell's first row).
-  Json trade_names = Json::array();
-  for (const auto& c : t.inputs)
-    if (c.kind == "trade") trade_names.push_back(c.name);
 
-  Json cells = Json::array();
-  Json req_json = Json::array();
-  for (const auto& q : an.requirements)
-    req_json.push_back({{"name", q.name}, {"metric", q.metric}, {"kind", q.kind}, {"threshold", q.threshold},
-                        {"probability", q.has_probability ? Json(q.probability) : Json(nullptr)},
-                        {"confidence", q.confidence}, {"cells", Json::array()}, {"verdict", "pass"}});
+  for (const auto& q : an.requirements) {
+    RequirementResult rq;
+    rq.name = q.name;
+    rq.metric = q.metric;
+    rq.kind = q.kind;
+    rq.threshold = q.threshold;
+    if (q.has_probability) rq.probability = q.probability;
+    rq.confidence = q.confidence;
+    s.requirements.push_back(std::move(rq));
+  }
 
   for (int k = 0; k < K; ++k) {
     const auto& rows = by_cell[k];
-    Json c;
-    c["cell"] = k;
-    Json values = Json::object();
+    CellResult& c = s.cells.emplace_back();
+    c.cell = k;
+    // Cell design values (plan.json cell_values, and the trade inputs of the cell's first row).
     if (info.plan.is_object() && info.plan.contains("cell_values") && k < static_cast<int>(info.plan["cell_values"].size()))
-      values["values"] = info.plan["cell_values"][k];
+      c.design.plan_values = info.plan["cell_values"][k];
     for (std::size_t i = 0; i < t.inputs.size(); ++i)
-      if (t.inputs[i].kind == "trade" && !rows.empty()) values[t.inputs[i].name] = Num(rows.front()->inputs[i]);
-    c["design"] = values;
+      if (t.inputs[i].kind == "trade" && !rows.empty()) c.design.trade_inputs.emplace_back(t.inputs[i].name, rows.front()->inputs[i]);
     int done = 0, failed = 0, missing = 0, skipped = 0, landed = 0;
-    std::vector<Eigen::Vector2d> pts, pts_W;
+    std::vector<Eigen::Vector2d> pts;
     for (const RunRow* r : rows) {
       done += r->state == RunState::kDone;
       failed += r->state == RunState::kFailed;
@@ -304,20 +270,20 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
       }
     }
     const int attempted = done + failed;
-    c["counts"] = {{"planned", rows.size()}, {"done", done},     {"failed", failed}, {"missing", missing},
-                   {"skipped", skipped},     {"attempted", attempted}, {"landed", landed}};
+    c.counts = {.planned = rows.size(), .done = done, .failed = failed, .missing = missing, .skipped = skipped,
+                .attempted = attempted, .landed = landed};
     if (attempted > 0)
-      c["success"] = {{"k", landed},
-                      {"n", attempted},
-                      {"p", static_cast<double>(landed) / attempted},
-                      {"wilson", IntervalJson(Wilson(landed, attempted, C))},
-                      {"clopper_pearson", IntervalJson(ClopperPearson(landed, attempted, C))},
-                      {"lower_one_sided", ClopperPearsonLower(landed, attempted, C)}};
+      c.success = Proportion{.k = landed,
+                             .n = attempted,
+                             .p = static_cast<double>(landed) / attempted,
+                             .wilson = Wilson(landed, attempted, C),
+                             .clopper_pearson = ClopperPearson(landed, attempted, C),
+                             .lower_one_sided = ClopperPearsonLower(landed, attempted, C)};
 
     // Landing ellipses about the target (local North/East).
-    Json L;
-    L["n_landed"] = landed;
-    L["n_attempted"] = attempted;
+    LandingStats& L = c.landing;
+    L.n_landed = landed;
+    L.n_attempted = attempted;
     {
       // The target in W (the analysis target, or the mean of the runs' own targets).
       Eigen::Vector2d tw = Eigen::Vector2d::Zero();
@@ -331,75 +297,70 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
             tw += Eigen::Vector2d(r->metrics[tn], r->metrics[te]), ++cnt;
         if (cnt > 0) tw /= cnt;
       }
-      L["target_W"] = {tw.x(), tw.y()};
+      L.target_W = tw;
     }
     if (landed >= 1) {
       Eigen::Vector2d m = Eigen::Vector2d::Zero();
       for (const auto& p : pts) m += p;
       m /= landed;
-      L["mean_local"] = {m.x(), m.y()};
-      L["offset_from_target"] = m.norm();
-      L["offset_azimuth_deg"] = std::atan2(m.y(), m.x()) * kRadToDeg;
+      L.mean_local = m;
+      L.offset_from_target = m.norm();
+      L.offset_azimuth_deg = std::atan2(m.y(), m.x()) * kRadToDeg;
       if (landed >= 3) {
         Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
         for (const auto& p : pts) S += (p - m) * (p - m).transpose();
         S /= (landed - 1);
-        L["covariance"] = {{S(0, 0), S(0, 1)}, {S(1, 0), S(1, 1)}};
-        L["std_north"] = std::sqrt(S(0, 0));
-        L["std_east"] = std::sqrt(S(1, 1));
+        L.covariance = S;
+        L.std_north = std::sqrt(S(0, 0));
+        L.std_east = std::sqrt(S(1, 1));
         const bool pd = S.determinant() > 1e-300 * std::max(1.0, S.trace() * S.trace()) && S(0, 0) > 0;
-        L["positive_definite"] = pd;
+        L.positive_definite = pd;
         if (pd) {
           const Eigen::Matrix2d Sinv = S.inverse();
           std::vector<double> d2;
           for (const auto& p : pts) d2.push_back((p - m).dot(Sinv * (p - m)));
           std::sort(d2.begin(), d2.end());
-          Json ells = Json::array();
           for (double p : an.ellipse_probabilities) {
-            Json e;
-            e["p"] = p;
-            e["chi2"] = EllipseJson(EllipseFromCovariance(S, ChiSquareScale2D(p)), m, Sinv, pts, attempted, C);
-            e["hotelling"] = EllipseJson(EllipseFromCovariance(S, HotellingPredictionScale2D(p, landed)), m, Sinv,
-                                         pts, attempted, C);
+            EllipseSet& e = L.ellipses.emplace_back();
+            e.p = p;
+            e.chi2 = MakeEllipse(EllipseFromCovariance(S, ChiSquareScale2D(p)), m, Sinv, pts, attempted, C);
+            e.hotelling = MakeEllipse(EllipseFromCovariance(S, HotellingPredictionScale2D(p, landed)), m, Sinv,
+                                      pts, attempted, C);
             // Empirical scale: the order statistic of d^2 holding the fraction p of all attempted runs.
             const int need = static_cast<int>(std::ceil(p * attempted - 1e-9));
-            Json emp;
-            if (attempted < static_cast<int>(std::ceil(1.0 / (1.0 - p) - 1e-9)))
-              emp = {{"resolvable", false},
-                     {"note", fmt::format("{} runs cannot resolve a {} region (need at least {})", attempted, Pct(p),
-                                          static_cast<int>(std::ceil(1.0 / (1.0 - p) - 1e-9)))}};
-            else if (need > landed || need < 1)
-              emp = {{"resolvable", false},
-                     {"note", fmt::format("only {} of {} runs landed: no scale holds {}", landed, attempted, Pct(p))}};
-            else
-              emp = EllipseJson(EllipseFromCovariance(S, std::sqrt(d2[need - 1])), m, Sinv, pts, attempted, C),
-              emp["resolvable"] = true;
-            e["empirical"] = emp;
-            ells.push_back(e);
+            const int resolvable_from = static_cast<int>(std::ceil(1.0 / (1.0 - p) - 1e-9));
+            if (attempted < resolvable_from) {
+              e.empirical.note = fmt::format("{} runs cannot resolve a {} region (need at least {})", attempted, Pct(p),
+                                             resolvable_from);
+            } else if (need > landed || need < 1) {
+              e.empirical.note = fmt::format("only {} of {} runs landed: no scale holds {}", landed, attempted, Pct(p));
+            } else {
+              e.empirical.resolvable = true;
+              e.empirical.ellipse =
+                  MakeEllipse(EllipseFromCovariance(S, std::sqrt(d2[need - 1])), m, Sinv, pts, attempted, C);
+            }
           }
-          L["ellipses"] = ells;
         }
       }
     }
-    c["landing"] = L;
 
     // Airfield containment.
     if (an.airfield) {
-      int inside = 0;
+      Containment& A = c.containment.emplace();
       std::vector<double> margins;
       for (const RunRow* r : rows) {
         if (r->state != RunState::kDone && r->state != RunState::kFailed) continue;
         const double mg = r->landed ? r->derived[iM] : -INFINITY;
         margins.push_back(mg);
-        inside += mg >= 0;
+        A.inside += mg >= 0;
       }
-      Json A{{"inside", inside}, {"of", attempted}};
+      A.of = attempted;
       if (attempted > 0) {
-        A["fraction"] = static_cast<double>(inside) / attempted;
-        A["clopper_pearson"] = IntervalJson(ClopperPearson(inside, attempted, C));
-        A["lower_one_sided"] = ClopperPearsonLower(inside, attempted, C);
+        A.fraction = static_cast<double>(A.inside) / attempted;
+        A.clopper_pearson = ClopperPearson(A.inside, attempted, C);
+        A.lower_one_sided = ClopperPearsonLower(A.inside, attempted, C);
       }
-      if (L.contains("covariance") && L.value("positive_definite", false)) {
+      if (L.covariance && L.positive_definite) {
         Eigen::Vector2d mean_W = Eigen::Vector2d::Zero();
         int nW = 0;
         for (const RunRow* r : rows)
@@ -408,58 +369,49 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
             ++nW;
           }
         mean_W /= nW;
-        const auto& cv = L["covariance"];
-        Eigen::Matrix2d S;
-        S << cv[0][0].get<double>(), cv[0][1].get<double>(), cv[1][0].get<double>(), cv[1][1].get<double>();
-        const double pg = an.airfield->GaussianProbability(mean_W, S);
-        A["gaussian_model_given_landing"] = pg;
-        A["gaussian_model"] = pg * landed / std::max(attempted, 1);
-        A["gaussian_model_label"] = "model estimate: fitted bivariate normal of the landings integrated over the "
-                                    "polygon, times the landed fraction (not a verification number)";
+        const double pg = an.airfield->GaussianProbability(mean_W, *L.covariance);
+        A.gaussian_model_given_landing = pg;
+        A.gaussian_model = pg * landed / std::max(attempted, 1);
       }
-      A["margin"] = MetricStats(margins, C);
-      c["containment"] = A;
+      A.margin = MetricStats(margins, C);
     }
 
     // Clearance.
     if (an.clearance) {
+      ClearanceStats& CL = c.clearance.emplace();
       std::vector<double> d;
-      int contact = 0, below = 0, known = 0;
       for (const RunRow* r : rows) {
         const double v = r->derived[iC];
         if (!std::isfinite(v)) continue;
-        ++known;
+        ++CL.n;
         d.push_back(v);
-        contact += v <= 0.0;
-        below += v < an.clearance->threshold;
+        CL.contact += v <= 0.0;
+        CL.below_threshold += v < an.clearance->threshold;
       }
-      Json CL{{"n", known}, {"contact", contact}, {"below_threshold", below}, {"threshold", an.clearance->threshold}};
-      if (known > 0) {
-        CL["p_contact"] = static_cast<double>(contact) / known;
-        CL["p_contact_cp"] = IntervalJson(ClopperPearson(contact, known, C));
-        CL["p_contact_upper_one_sided"] = ClopperPearsonUpper(contact, known, C);
-        CL["p_below_threshold"] = static_cast<double>(below) / known;
-        CL["p_below_threshold_cp"] = IntervalJson(ClopperPearson(below, known, C));
+      CL.threshold = an.clearance->threshold;
+      if (CL.n > 0) {
+        CL.p_contact = static_cast<double>(CL.contact) / CL.n;
+        CL.p_contact_cp = ClopperPearson(CL.contact, CL.n, C);
+        CL.p_contact_upper_one_sided = ClopperPearsonUpper(CL.contact, CL.n, C);
+        CL.p_below_threshold = static_cast<double>(CL.below_threshold) / CL.n;
+        CL.p_below_threshold_cp = ClopperPearson(CL.below_threshold, CL.n, C);
       }
-      CL["distribution"] = MetricStats(d, C);
-      c["clearance"] = CL;
+      CL.distribution = MetricStats(d, C);
     }
 
     // Metric statistics of the cell (done runs).
-    Json ms = Json::object();
     for (std::size_t m = 0; m < t.metrics.size(); ++m) {
       std::vector<double> v;
       for (const RunRow* r : rows)
         if (r->state == RunState::kDone) v.push_back(r->metrics[m]);
-      ms[t.metrics[m].name] = MetricStats(v, C);
+      c.metrics[t.metrics[m].name] = MetricStats(v, C);
     }
     for (std::size_t m = 0; m < t.derived.size(); ++m) {
       std::vector<double> v;
       for (const RunRow* r : rows)
         if (r->state == RunState::kDone) v.push_back(r->derived[m]);
-      ms[t.derived[m].name] = MetricStats(v, C);
+      c.metrics[t.derived[m].name] = MetricStats(v, C);
     }
-    c["metrics"] = ms;
 
     // Requirements in this cell.
     for (std::size_t qi = 0; qi < an.requirements.size(); ++qi) {
@@ -480,7 +432,7 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
       int nf = 0, no_value = 0;
       for (double x : v) nf += bad(x), no_value += std::isnan(x) && !boolean;
       const std::string nv = no_value ? fmt::format(" ({} without a value: failed runs count against it)", no_value) : "";
-      Judged j;
+      RequirementCell j;
       if (q.kind == "probability" || q.kind == "percentile_max" || q.kind == "percentile_min") {
         j = JudgeBinomial(nf, n, q.probability, q.confidence);
         if (q.kind != "probability") {
@@ -506,27 +458,27 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
         j.n = n;
         j.failures = nf;
         if (n == 0) {
-          j.verdict = "not_demonstrable";
-          j.needed = q.has_probability ? RunsNeeded(q.probability, q.confidence, 0) : 1;
-          j.text = fmt::format("not demonstrable with 0 runs — need at least {}", j.needed);
+          j.verdict = Verdict::kNotDemonstrable;
+          j.needed_runs = q.has_probability ? RunsNeeded(q.probability, q.confidence, 0) : 1;
+          j.text = fmt::format("not demonstrable with 0 runs — need at least {}", j.needed_runs);
         } else {
           std::vector<double> w = v;
           for (double& x : w)
             if (std::isnan(x)) x = lower_limit ? -INFINITY : INFINITY;
           j.bound = q.kind == "min" ? *std::min_element(w.begin(), w.end()) : *std::max_element(w.begin(), w.end());
           if (nf > 0) {
-            j.verdict = "fail";
+            j.verdict = Verdict::kFail;
             j.text = fmt::format("fail: {} of {} runs {} {:.6g}{}", nf, n, lower_limit ? "below" : "above", q.threshold,
                                  std::isfinite(j.bound) ? fmt::format(" ({} {:.6g})", q.kind, j.bound) : std::string()) + nv;
           } else if (q.has_probability && n < RunsNeeded(q.probability, q.confidence, 0)) {
-            j.verdict = "not_demonstrable";
-            j.needed = RunsNeeded(q.probability, q.confidence, 0);
+            j.verdict = Verdict::kNotDemonstrable;
+            j.needed_runs = RunsNeeded(q.probability, q.confidence, 0);
             j.text = fmt::format("not demonstrable with {} runs — need at least {} for the {} of the runs to bound the "
                                  "{} quantile at {} (observed {} {:.6g})",
-                                 n, j.needed, q.kind, Pct(q.kind == "min" ? 1 - q.probability : q.probability),
+                                 n, j.needed_runs, q.kind, Pct(q.kind == "min" ? 1 - q.probability : q.probability),
                                  Pct(q.confidence), q.kind, j.bound);
           } else {
-            j.verdict = "pass";
+            j.verdict = Verdict::kPass;
             j.text = q.has_probability
                          ? fmt::format("pass: {} of {} runs is {:.6g}; it bounds the {} quantile at {} confidence", q.kind,
                                        n, j.bound, Pct(q.kind == "min" ? 1 - q.probability : q.probability),
@@ -535,46 +487,34 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
           }
         }
       }
-      if (j.verdict == "fail") requirement_failed = true;
-      Json jc{{"cell", k}, {"verdict", j.verdict}, {"text", j.text}, {"n", j.n}, {"failures", j.failures},
-              {"needed_runs", j.needed > 0 ? Json(j.needed) : Json(nullptr)}, {"bound", Num(j.bound)},
-              {"demonstrated_reliability", Num(j.demonstrated)}};
-      req_json[qi]["cells"].push_back(jc);
-      auto rank = [](const std::string& v) { return v == "fail" ? 2 : v == "not_demonstrable" ? 1 : 0; };
-      if (rank(j.verdict) > rank(req_json[qi]["verdict"].get<std::string>())) req_json[qi]["verdict"] = j.verdict;
+      if (j.verdict == Verdict::kFail) s.requirement_failed = true;
+      j.cell = k;
+      RequirementResult& rq = s.requirements[qi];
+      auto rank = [](Verdict v) { return v == Verdict::kFail ? 2 : v == Verdict::kNotDemonstrable ? 1 : 0; };
+      if (rank(j.verdict) > rank(rq.verdict)) rq.verdict = j.verdict;
+      rq.cells.push_back(std::move(j));
     }
-    cells.push_back(c);
   }
-  s["cells"] = cells;
-  s["requirements"] = req_json;
 
   // Metric statistics over all done runs (per cell in "cells").
-  Json metrics = Json::array();
   auto add_metric = [&](const Column& col, auto get) {
     std::vector<double> v;
     for (const auto& r : t.rows)
       if (r.state == RunState::kDone) v.push_back(get(r));
-    Json j = MetricStats(v, C);
-    j["name"] = col.name;
-    j["unit"] = col.unit;
-    j["kind"] = col.kind;
-    metrics.push_back(j);
+    s.metrics.push_back({.name = col.name, .unit = col.unit, .kind = col.kind, .stats = MetricStats(v, C)});
   };
   for (std::size_t m = 0; m < t.metrics.size(); ++m) add_metric(t.metrics[m], [m](const RunRow& r) { return r.metrics[m]; });
   for (std::size_t m = 0; m < t.derived.size(); ++m) add_metric(t.derived[m], [m](const RunRow& r) { return r.derived[m]; });
-  s["metrics"] = metrics;
 
   // Failure table by outcome and reason (every attempted run that did not land).
   std::map<std::tuple<std::string, std::string, std::string>, std::vector<std::int64_t>> fails;
   for (const auto& r : t.rows)
     if ((r.state == RunState::kDone && !r.landed) || r.state == RunState::kFailed)
       fails[{r.outcome, r.failure, r.reason}].push_back(r.run_id);
-  Json ft = Json::array();
   for (const auto& [key, ids] : fails)
-    ft.push_back({{"outcome", std::get<0>(key)}, {"failure", std::get<1>(key)}, {"reason", std::get<2>(key)},
-                  {"count", ids.size()}, {"runs", ids}});
-  std::sort(ft.begin(), ft.end(), [](const Json& a, const Json& b) { return a["count"] > b["count"]; });
-  s["failures"] = ft;
+    s.failures.push_back({.outcome = std::get<0>(key), .failure = std::get<1>(key), .reason = std::get<2>(key), .runs = ids});
+  std::sort(s.failures.begin(), s.failures.end(),
+            [](const FailureGroup& a, const FailureGroup& b) { return a.runs.size() > b.runs.size(); });
 
   // Sensitivity: Spearman of every metric with every dispersed (non-constant) input, Bonferroni.
   std::vector<std::size_t> disp;
@@ -585,8 +525,8 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
       if (std::isfinite(r.inputs[i])) lo = std::min(lo, r.inputs[i]), hi = std::max(hi, r.inputs[i]);
     if (hi > lo) disp.push_back(i);
   }
-  Json sens{{"alpha", kSensitivityAlpha}, {"inputs", Json::array()}, {"entries", Json::array()}};
-  for (std::size_t i : disp) sens["inputs"].push_back(t.inputs[i].name);
+  s.sensitivity.alpha = kSensitivityAlpha;
+  for (std::size_t i : disp) s.sensitivity.inputs.push_back(t.inputs[i].name);
   const double m_tests = std::max<std::size_t>(disp.size(), 1);
   auto add_sens = [&](const std::string& name, auto get) {
     std::vector<double> y;
@@ -597,17 +537,14 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
       const Correlation c = Spearman(x, y);
       if (c.n < 3) continue;
       const double padj = std::min(1.0, c.p_value * m_tests);
-      sens["entries"].push_back({{"metric", name}, {"input", t.inputs[i].name}, {"r", c.r}, {"t", Num(c.t)},
-                                 {"p", c.p_value}, {"p_bonferroni", padj}, {"n", c.n},
-                                 {"significant", padj < kSensitivityAlpha}});
+      s.sensitivity.entries.push_back({.metric = name, .input = t.inputs[i].name, .r = c.r, .t = c.t, .p = c.p_value,
+                                       .p_bonferroni = padj, .n = c.n, .significant = padj < kSensitivityAlpha});
     }
   };
   for (std::size_t m = 0; m < t.metrics.size(); ++m) add_sens(t.metrics[m].name, [m](const RunRow& r) { return r.metrics[m]; });
   for (std::size_t m = 0; m < t.derived.size(); ++m) add_sens(t.derived[m].name, [m](const RunRow& r) { return r.derived[m]; });
-  s["sensitivity"] = sens;
 
   // Paired comparisons between cells: the j-th run of each cell shares its random streams.
-  Json cmp = Json::array();
   if (K >= 2 && K <= 24) {
     auto outcome_vec = [&](int k) {
       std::vector<int> v;
@@ -618,17 +555,14 @@ Json Analyse(const CampaignInfo& info, const AnalysisOptions& an, const SummaryT
     for (int a = 0; a < K; ++a)
       for (int b = a + 1; b < K; ++b) {
         const McNemarResult mr = McNemar(outcome_vec(a), outcome_vec(b));
-        cmp.push_back({{"cell_a", a}, {"cell_b", b}, {"pairs", mr.pairs}, {"a_pass_b_fail", mr.pass_fail},
-                       {"a_fail_b_pass", mr.fail_pass}, {"p_value", mr.p_value},
-                       {"significant", mr.p_value < kSensitivityAlpha}});
+        s.comparisons.push_back({.cell_a = a, .cell_b = b, .test = mr, .significant = mr.p_value < kSensitivityAlpha});
       }
   }
-  s["comparisons"] = cmp;
   return s;
 }
 
 std::string TerminalSummary(const ReduceResult& r) {
-  const Json& s = r.stats;
+  const Statistics& s = r.stats;
   std::string out;
   auto line = [&out](const std::string& l) { out += l + "\n"; };
   line(fmt::format("campaign     {}  (hash {}…)", r.info.dir.string(), r.info.hash.substr(0, 12)));
@@ -636,58 +570,51 @@ std::string TerminalSummary(const ReduceResult& r) {
                    r.corrupt ? fmt::format(", {} corrupt (skipped)", r.corrupt) : "",
                    r.foreign ? fmt::format(", {} from another campaign (skipped)", r.foreign) : ""));
   if (r.missing > 0) line(fmt::format("             {} runs not in yet: statistics cover the runs present", r.missing));
-  for (const auto& c : s["cells"]) {
-    const std::string cell = s["cells"].size() > 1 ? fmt::format("cell {} ", c["cell"].get<int>()) : "";
+  for (const CellResult& c : s.cells) {
+    const std::string cell = s.cells.size() > 1 ? fmt::format("cell {} ", c.cell) : "";
     const int w = cell.empty() ? 13 : 22;  // label column: room for "cell N clearance "
     std::map<std::string, int> outc;
     for (const auto& row : r.table.rows)
-      if (row.cell == c["cell"].get<int>() && (row.state == RunState::kDone || row.state == RunState::kFailed))
-        ++outc[row.outcome];
+      if (row.cell == c.cell && (row.state == RunState::kDone || row.state == RunState::kFailed)) ++outc[row.outcome];
     std::string o;
     for (const auto& [k, v] : outc) o += fmt::format("{}{} {}", o.empty() ? "" : ", ", v, k);
     line(fmt::format("{:<{}}{}", cell + "outcomes", w, o.empty() ? "none yet" : o));
-    if (c.contains("success"))
-      line(fmt::format("{:<{}}{}/{} = {:.3f}  ({:g} % CP [{:.4f}, {:.4f}])", cell + "landed", w, c["success"]["k"].get<int>(),
-                       c["success"]["n"].get<int>(), c["success"]["p"].get<double>(), 100 * r.analysis.confidence,
-                       c["success"]["clopper_pearson"][0].get<double>(), c["success"]["clopper_pearson"][1].get<double>()));
-    const auto& L = c["landing"];
-    if (L.contains("mean_local"))
+    if (c.success)
+      line(fmt::format("{:<{}}{}/{} = {:.3f}  ({:g} % CP [{:.4f}, {:.4f}])", cell + "landed", w, c.success->k,
+                       c.success->n, c.success->p, 100 * r.analysis.confidence, c.success->clopper_pearson.lower,
+                       c.success->clopper_pearson.upper));
+    const LandingStats& L = c.landing;
+    if (L.mean_local)
       line(fmt::format("{:<{}}mean N {:+.3f} m  E {:+.3f} m (offset {:.3f} m from the target)", cell + "landing", w,
-                       L["mean_local"][0].get<double>(), L["mean_local"][1].get<double>(),
-                       L["offset_from_target"].get<double>()));
-    if (L.contains("ellipses"))
-      for (const auto& e : L["ellipses"]) {
-        const auto& h = e["hotelling"];
-        line(fmt::format("{:<{}}{:>5g} %  {:.3f} × {:.3f} m full axes (Hotelling k {:.3f}; χ² k {:.3f}: {:.3f} × {:.3f}), "
-                         "az {:.1f}°, {} of {} inside",
-                         cell + "  ellipse", w, 100 * e["p"].get<double>(), h["full_major"].get<double>(), h["full_minor"].get<double>(),
-                         h["k"].get<double>(), e["chi2"]["k"].get<double>(), e["chi2"]["full_major"].get<double>(),
-                         e["chi2"]["full_minor"].get<double>(), h["azimuth_deg"].get<double>(), h["inside"].get<int>(),
-                         h["of"].get<int>()));
-      }
-    if (c.contains("containment") && c["containment"].contains("fraction")) {
-      const auto& A = c["containment"];
-      line(fmt::format("{:<{}}{}/{} inside = {:.4f}  CP [{:.4f}, {:.4f}]{}", cell + "airfield", w, A["inside"].get<int>(),
-                       A["of"].get<int>(), A["fraction"].get<double>(), A["clopper_pearson"][0].get<double>(),
-                       A["clopper_pearson"][1].get<double>(),
-                       A.contains("gaussian_model") ? fmt::format("; Gaussian model {:.5f} (model)", A["gaussian_model"].get<double>()) : ""));
+                       L.mean_local->x(), L.mean_local->y(), L.offset_from_target));
+    for (const EllipseSet& e : L.ellipses) {
+      const EllipseResult& h = e.hotelling;
+      line(fmt::format("{:<{}}{:>5g} %  {:.3f} × {:.3f} m full axes (Hotelling k {:.3f}; χ² k {:.3f}: {:.3f} × {:.3f}), "
+                       "az {:.1f}°, {} of {} inside",
+                       cell + "  ellipse", w, 100 * e.p, 2 * h.semi_major, 2 * h.semi_minor, h.k, e.chi2.k,
+                       2 * e.chi2.semi_major, 2 * e.chi2.semi_minor, h.azimuth_deg, h.inside, h.of));
+    }
+    if (c.containment && c.containment->fraction) {
+      const Containment& A = *c.containment;
+      line(fmt::format("{:<{}}{}/{} inside = {:.4f}  CP [{:.4f}, {:.4f}]{}", cell + "airfield", w, A.inside, A.of,
+                       *A.fraction, A.clopper_pearson.lower, A.clopper_pearson.upper,
+                       A.gaussian_model ? fmt::format("; Gaussian model {:.5f} (model)", *A.gaussian_model) : ""));
     }
     // Model validity: how much of the flights ran on airfoil data and how much on its extension.
     {
-      const auto& M = c["metrics"];
       auto mean_max = [&](const char* key, double& mean, double& max) {
-        if (!M.contains(key) || !M[key].contains("mean")) return false;
-        mean = M[key]["mean"].get<double>();
-        max = M[key]["max"].get<double>();
+        const auto it = c.metrics.find(key);
+        if (it == c.metrics.end() || it->second.n == 0) return false;
+        mean = it->second.mean;
+        max = it->second.max;
         return true;
       };
       double am = 0, ax = 0, sm = 0, sx = 0, mm = 0, mx = 0, rm = 0, rx = 0, vm = 0, vx = 0;
       if (mean_max("airfoil_alpha_outside_fraction", am, ax)) {
-        std::string vrs;
-        for (auto it = M.begin(); it != M.end(); ++it) {
-          if (it.key().rfind("time_in_vrs_", 0) == 0 && it.value().contains("mean")) {
-            vm += it.value()["mean"].get<double>();
-            vx = std::max(vx, it.value()["max"].get<double>());
+        for (const auto& [name, d] : c.metrics) {
+          if (name.rfind("time_in_vrs_", 0) == 0 && d.n > 0) {
+            vm += d.mean;
+            vx = std::max(vx, d.max);
           }
         }
         mean_max("airfoil_stall_fraction", sm, sx);
@@ -700,19 +627,17 @@ std::string TerminalSummary(const ReduceResult& r) {
                          100 * rx, vm, vx));
       }
     }
-    if (c.contains("clearance") && c["clearance"].contains("p_contact")) {
-      const auto& CL = c["clearance"];
+    if (c.clearance && c.clearance->n > 0) {
+      const ClearanceStats& CL = *c.clearance;
       line(fmt::format("{:<{}}min {:.3f} m over {} runs; P(contact) {:.4f} CP [{:.4f}, {:.4f}]", cell + "clearance", w,
-                       CL["distribution"]["min"].get<double>(), CL["n"].get<int>(), CL["p_contact"].get<double>(),
-                       CL["p_contact_cp"][0].get<double>(), CL["p_contact_cp"][1].get<double>()));
+                       CL.distribution.min, CL.n, CL.p_contact, CL.p_contact_cp.lower, CL.p_contact_cp.upper));
     }
   }
-  for (const auto& q : s["requirements"]) {
-    const std::string v = q["verdict"].get<std::string>();
-    line(fmt::format("{:<12} {}", v == "pass" ? "PASS" : v == "fail" ? "FAIL" : "NOT SHOWN", q["name"].get<std::string>()));
-    for (const auto& c : q["cells"])
-      line(fmt::format("             {}{}", s["cells"].size() > 1 ? fmt::format("cell {}: ", c["cell"].get<int>()) : "",
-                       c["text"].get<std::string>()));
+  for (const RequirementResult& q : s.requirements) {
+    line(fmt::format("{:<12} {}", q.verdict == Verdict::kPass ? "PASS" : q.verdict == Verdict::kFail ? "FAIL" : "NOT SHOWN",
+                     q.name));
+    for (const RequirementCell& c : q.cells)
+      line(fmt::format("             {}{}", s.cells.size() > 1 ? fmt::format("cell {}: ", c.cell) : "", c.text));
   }
   for (std::size_t i = 0; i < r.warnings.size() && i < 8; ++i) line("warning      " + r.warnings[i]);
   if (r.warnings.size() > 8) line(fmt::format("warning      … {} more (report.json)", r.warnings.size() - 8));

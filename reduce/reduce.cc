@@ -542,29 +542,27 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
   for (auto& t : tracks)
     if (t.run_id >= 0) res.tracks.push_back(std::move(t));
 
-  res.stats = Analyse(res.info, an, table, res.requirement_failed);
+  res.stats = Analyse(res.info, an, table);
+  res.requirement_failed = res.stats.requirement_failed;
   // Clearance witnesses (per run, beyond the table columns).
   if (an.clearance) {
-    Json per_run = Json::array();
+    auto& per_run = res.stats.clearance_runs.emplace();
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(table.rows[i].derived[3])) continue;
       const auto& c = clear[i];
       const auto& m = *an.clearance;
-      per_run.push_back({{"run", table.rows[i].run_id},
-                         {"min_distance", c.min_distance},
-                         {"time", c.time},
-                         {"envelope_part", m.envelope_B[c.envelope_part].name},
-                         {"obstacle", m.obstacles_W[c.obstacle].name},
-                         {"witness_envelope_W", {c.witness_envelope_W.x(), c.witness_envelope_W.y(), c.witness_envelope_W.z()}},
-                         {"witness_obstacle_W", {c.witness_obstacle_W.x(), c.witness_obstacle_W.y(), c.witness_obstacle_W.z()}},
-                         {"refined_intervals", c.refined_intervals},
-                         {"evaluations", c.evaluations}});
+      per_run.push_back({.run = table.rows[i].run_id,
+                         .min_distance = c.min_distance,
+                         .time = c.time,
+                         .envelope_part = m.envelope_B[c.envelope_part].name,
+                         .obstacle = m.obstacles_W[c.obstacle].name,
+                         .witness_envelope_W = c.witness_envelope_W,
+                         .witness_obstacle_W = c.witness_obstacle_W,
+                         .refined_intervals = c.refined_intervals,
+                         .evaluations = c.evaluations});
     }
-    res.stats["clearance_runs"] = per_run;
   }
-  Json prov = res.stats["provenance"];
-  prov["warnings"] = res.warnings;
-  res.stats["provenance"] = prov;
+  res.stats.provenance.warnings = res.warnings;
   const auto t2 = std::chrono::steady_clock::now();
   res.read_seconds = std::chrono::duration<double>(t1 - t0).count();
   res.analysis_seconds = std::chrono::duration<double>(t2 - t1).count();

@@ -31,6 +31,7 @@
 
 #include "reduce/clearance.h"
 #include "reduce/geometry.h"
+#include "reduce/results.h"
 
 namespace rotorsweep::reduce {
 
@@ -129,20 +130,21 @@ struct ReduceResult {
   CampaignInfo info;
   AnalysisOptions analysis;
   SummaryTable table;
-  nlohmann::json stats;            // everything the report shows (report.json without tracks)
+  Statistics stats;                // everything the report shows (report.json without rows and tracks)
   std::vector<std::string> warnings;
   std::vector<Track> tracks;
   int planned = 0, done = 0, failed = 0, missing = 0, corrupt = 0, foreign = 0;
-  bool requirement_failed = false;  // some requirement judged "fail" in some cell
+  bool requirement_failed = false;  // stats.requirement_failed
   double read_seconds = 0, analysis_seconds = 0;
 };
 
 // Reads and analyses the campaign directory `dir`.
 ReduceResult Reduce(const std::filesystem::path& dir, const ReduceOptions& options = {});
 
-// Recomputes the statistics of `result` from its table (used by Reduce; exposed for tests).
-nlohmann::json Analyse(const CampaignInfo& info, const AnalysisOptions& analysis, const SummaryTable& table,
-                       bool& requirement_failed);
+// The statistics of a summary table (used by Reduce; exposed for tests). Provenance warnings and
+// clearance_runs are Reduce's to fill in. Throws std::invalid_argument for a requirement on a
+// metric the runs do not carry.
+Statistics Analyse(const CampaignInfo& info, const AnalysisOptions& analysis, const SummaryTable& table);
 
 // Writes OUT/summary.h5 and OUT/summary.csv (through temporary names).
 void WriteSummary(const ReduceResult& result);

@@ -129,7 +129,7 @@ fs::path FindWebModules() {
 }
 
 Json ReportJson(const ReduceResult& r) {
-  Json j = r.stats;
+  Json j = StatisticsJson(r.stats, r.analysis);
   const SummaryTable& t = r.table;
   Json cols = Json::object();
   auto meta = [](const std::vector<Column>& v) {

@@ -107,7 +107,14 @@ void WriteH5(const ReduceResult& r, const std::string& open_path, const fs::path
     NumAttr<std::int32_t>(f, "format_version", 1, H5T_STD_I32LE);
     StringAttr(f, "campaign_hash", r.info.hash);
     StringAttr(f, "campaign_dir", r.info.dir.string());
-    for (const auto& [k, v] : r.stats["counts"].items()) NumAttr<std::int64_t>(f, k.c_str(), v.get<std::int64_t>(), H5T_STD_I64LE);
+    {  // The campaign counts, in name order.
+      const CampaignCounts& c = r.stats.counts;
+      for (const auto& [k, v] : std::initializer_list<std::pair<const char*, std::int64_t>>{
+               {"cells", c.cells}, {"corrupt", c.corrupt}, {"done", c.done}, {"failed", c.failed},
+               {"foreign", c.foreign}, {"landed", c.landed}, {"missing", c.missing},
+               {"planned", static_cast<std::int64_t>(c.planned)}})
+        NumAttr<std::int64_t>(f, k, v, H5T_STD_I64LE);
+    }
     std::vector<std::int64_t> ids, cells;
     std::vector<std::string> state, outcome, reason, failure;
     for (const auto& row : t.rows) {
@@ -145,26 +152,24 @@ void WriteH5(const ReduceResult& r, const std::string& open_path, const fs::path
       WriteDoubles(f, "derived/" + t.derived[i].name, column([i](const RunRow& w) { return w.derived[i]; }), {n},
                    t.derived[i].unit, "derived");
     // Landing statistics per cell, at full precision, for cross-checks.
-    for (const auto& c : r.stats["cells"]) {
-      const auto& L = c["landing"];
-      const std::string g = fmt::format("statistics/cell_{}/landing/", c["cell"].get<int>());
-      if (!L.contains("covariance")) continue;
-      WriteDoubles(f, g + "mean_local_NE", {L["mean_local"][0].get<double>(), L["mean_local"][1].get<double>()}, {2}, "m");
-      const auto& cv = L["covariance"];
-      WriteDoubles(f, g + "covariance_NE",
-                   {cv[0][0].get<double>(), cv[0][1].get<double>(), cv[1][0].get<double>(), cv[1][1].get<double>()},
-                   {2, 2}, "m^2");
-      if (!L.contains("ellipses")) continue;
+    for (const CellResult& c : r.stats.cells) {
+      const LandingStats& L = c.landing;
+      const std::string g = fmt::format("statistics/cell_{}/landing/", c.cell);
+      if (!L.covariance) continue;
+      WriteDoubles(f, g + "mean_local_NE", {L.mean_local->x(), L.mean_local->y()}, {2}, "m");
+      const Eigen::Matrix2d& cv = *L.covariance;
+      WriteDoubles(f, g + "covariance_NE", {cv(0, 0), cv(0, 1), cv(1, 0), cv(1, 1)}, {2, 2}, "m^2");
+      if (!L.positive_definite) continue;
       std::vector<double> p, kc, kh, ac, bc, ah, bh, az;
-      for (const auto& e : L["ellipses"]) {
-        p.push_back(e["p"].get<double>());
-        kc.push_back(e["chi2"]["k"].get<double>());
-        ac.push_back(e["chi2"]["semi_major"].get<double>());
-        bc.push_back(e["chi2"]["semi_minor"].get<double>());
-        kh.push_back(e["hotelling"]["k"].get<double>());
-        ah.push_back(e["hotelling"]["semi_major"].get<double>());
-        bh.push_back(e["hotelling"]["semi_minor"].get<double>());
-        az.push_back(e["chi2"]["azimuth_deg"].get<double>());
+      for (const EllipseSet& e : L.ellipses) {
+        p.push_back(e.p);
+        kc.push_back(e.chi2.k);
+        ac.push_back(e.chi2.semi_major);
+        bc.push_back(e.chi2.semi_minor);
+        kh.push_back(e.hotelling.k);
+        ah.push_back(e.hotelling.semi_major);
+        bh.push_back(e.hotelling.semi_minor);
+        az.push_back(e.chi2.azimuth_deg);
       }
       const hsize_t m = p.size();
       WriteDoubles(f, g + "ellipse_probability", p, {m}, "1");

@@ -24,9 +24,9 @@ fs::path Fresh(const std::string& name) {
   return d;
 }
 
-const Json* FindRequirement(const ReduceResult& r, const std::string& name) {
-  for (const auto& q : r.stats["requirements"])
-    if (q["name"] == name) return &q;
+const RequirementResult* FindRequirement(const ReduceResult& r, const std::string& name) {
+  for (const auto& q : r.stats.requirements)
+    if (q.name == name) return &q;
   return nullptr;
 }
 
@@ -53,7 +53,9 @@ TEST_CASE("a synthetic campaign with a known covariance recovers it; mean and co
   const auto pts = WriteSyntheticCampaign(dir, spec);
   const ReduceResult r = Reduce(dir);
   REQUIRE(r.done == 1500);
-  const Json& L = r.stats["cells"][0]["landing"];
+  const LandingStats& L = r.stats.cells[0].landing;
+  REQUIRE(L.mean_local);
+  REQUIRE(L.covariance);
   // Same numbers as a direct computation from the points written (exact up to rounding).
   Eigen::Vector2d m = Eigen::Vector2d::Zero();
   for (const auto& p : pts) m += p - spec.target_NE;
@@ -61,27 +63,28 @@ TEST_CASE("a synthetic campaign with a known covariance recovers it; mean and co
   Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
   for (const auto& p : pts) S += (p - spec.target_NE - m) * (p - spec.target_NE - m).transpose();
   S /= (pts.size() - 1);
-  CHECK(L["mean_local"][0].get<double>() == Approx(m.x()).epsilon(1e-12));
-  CHECK(L["covariance"][0][1].get<double>() == Approx(S(0, 1)).epsilon(1e-10));
+  CHECK(L.mean_local->x() == Approx(m.x()).epsilon(1e-12));
+  CHECK((*L.covariance)(0, 1) == Approx(S(0, 1)).epsilon(1e-10));
   // And close to the population values (sampling error ~ 1/sqrt(1500): margins are ~3 sigma).
-  CHECK(L["mean_local"][0].get<double>() == Approx(2.0).margin(0.15));
-  CHECK(L["mean_local"][1].get<double>() == Approx(-3.0).margin(0.08));
-  CHECK(L["covariance"][0][0].get<double>() == Approx(4.0).epsilon(0.11));
-  CHECK(L["covariance"][1][1].get<double>() == Approx(1.0).epsilon(0.11));
-  CHECK(L["covariance"][0][1].get<double>() == Approx(1.2).margin(0.12));
-  CHECK(L["offset_from_target"].get<double>() == Approx(std::hypot(2.0, 3.0)).margin(0.15));
+  CHECK(L.mean_local->x() == Approx(2.0).margin(0.15));
+  CHECK(L.mean_local->y() == Approx(-3.0).margin(0.08));
+  CHECK((*L.covariance)(0, 0) == Approx(4.0).epsilon(0.11));
+  CHECK((*L.covariance)(1, 1) == Approx(1.0).epsilon(0.11));
+  CHECK((*L.covariance)(0, 1) == Approx(1.2).margin(0.12));
+  CHECK(L.offset_from_target == Approx(std::hypot(2.0, 3.0)).margin(0.15));
   // Ellipse coverage: about p of the landings inside each ellipse.
-  for (const auto& e : L["ellipses"]) {
-    const double p = e["p"].get<double>();
-    CHECK(e["chi2"]["fraction_inside"].get<double>() == Approx(p).margin(0.03));
-    CHECK(e["hotelling"]["k"].get<double>() == Approx(HotellingPredictionScale2D(p, 1500)).epsilon(1e-12));
-    CHECK(e["empirical"]["resolvable"].get<bool>());
+  REQUIRE(L.ellipses.size() == 3);
+  for (const auto& e : L.ellipses) {
+    REQUIRE(e.chi2.fraction_inside);
+    CHECK(*e.chi2.fraction_inside == Approx(e.p).margin(0.03));
+    CHECK(e.hotelling.k == Approx(HotellingPredictionScale2D(e.p, 1500)).epsilon(1e-12));
+    CHECK(e.empirical.resolvable);
   }
   // Sensitivity: the North error is driven by the wind input; the noise input is not significant.
   bool wind = false, noise_sig = false;
-  for (const auto& s : r.stats["sensitivity"]["entries"]) {
-    if (s["metric"] == "landing_north_local" && s["input"] == "environment.wind.speed") wind = s["significant"] && s["r"] > 0.9;
-    if (s["metric"] == "landing_north_local" && s["input"] == "vehicle.noise") noise_sig = s["significant"];
+  for (const auto& s : r.stats.sensitivity.entries) {
+    if (s.metric == "landing_north_local" && s.input == "environment.wind.speed") wind = s.significant && s.r > 0.9;
+    if (s.metric == "landing_north_local" && s.input == "vehicle.noise") noise_sig = s.significant;
   }
   CHECK(wind);
   CHECK_FALSE(noise_sig);
@@ -101,23 +104,27 @@ TEST_CASE("failed, crashed and missing runs are counted, never dropped; a runnin
   CHECK(r.done == 57);
   CHECK(r.failed == 1);
   CHECK(r.missing == 2);
-  const Json& c = r.stats["cells"][0];
-  CHECK(c["counts"]["attempted"] == 58);
-  CHECK(c["success"]["k"] == 55);
+  const CellResult& c = r.stats.cells[0];
+  CHECK(c.counts.attempted == 58);
+  REQUIRE(c.success);
+  CHECK(c.success->k == 55);
   // Ellipses and the airfield count the 3 non-landings as outside.
-  for (const auto& e : c["landing"]["ellipses"]) CHECK(e["chi2"]["of"] == 58);
-  CHECK(c["containment"]["inside"] == 55);
-  CHECK(c["containment"]["of"] == 58);
+  CHECK(!c.landing.ellipses.empty());
+  for (const auto& e : c.landing.ellipses) CHECK(e.chi2.of == 58);
+  REQUIRE(c.containment);
+  CHECK(c.containment->inside == 55);
+  CHECK(c.containment->of == 58);
   const auto cp = ClopperPearson(55, 58, 0.9);
-  CHECK(c["containment"]["clopper_pearson"][0].get<double>() == Approx(cp.lower));
+  CHECK(c.containment->clopper_pearson.lower == Approx(cp.lower));
   // Gaussian model: essentially all of the fitted normal is inside a 100 m square; times 55/58.
-  CHECK(c["containment"]["gaussian_model_given_landing"].get<double>() == Approx(1.0).margin(1e-9));
-  CHECK(c["containment"]["gaussian_model"].get<double>() == Approx(55.0 / 58.0).margin(1e-9));
+  REQUIRE(c.containment->gaussian_model);
+  CHECK(*c.containment->gaussian_model_given_landing == Approx(1.0).margin(1e-9));
+  CHECK(*c.containment->gaussian_model == Approx(55.0 / 58.0).margin(1e-9));
   // The failure table names the timeout and the crashes.
   int crashed = 0, timeout = 0;
-  for (const auto& f : r.stats["failures"]) {
-    if (f["outcome"] == "crashed") crashed += f["count"].get<int>();
-    if (f["failure"] == "timeout") timeout += f["count"].get<int>();
+  for (const auto& f : r.stats.failures) {
+    if (f.outcome == "crashed") crashed += static_cast<int>(f.runs.size());
+    if (f.failure == "timeout") timeout += static_cast<int>(f.runs.size());
   }
   CHECK(crashed == 2);
   CHECK(timeout == 1);
@@ -141,17 +148,18 @@ TEST_CASE("requirements: pass, fail and 'not demonstrable with N runs - need at 
   const fs::path dir = Fresh("requirements");
   WriteSyntheticCampaign(dir, spec);
   const ReduceResult r = Reduce(dir);
-  const Json* a = FindRequirement(r, "inside 99/90");
+  const RequirementResult* a = FindRequirement(r, "inside 99/90");
   REQUIRE(a);
-  CHECK((*a)["verdict"] == "not_demonstrable");
-  CHECK((*a)["cells"][0]["needed_runs"] == 230);
-  CHECK((*a)["cells"][0]["text"].get<std::string>().find("need at least 230") != std::string::npos);
-  CHECK((*a)["cells"][0]["demonstrated_reliability"].get<double>() == Approx(0.9623506263980885));
-  CHECK((*FindRequirement(r, "landed 95/90"))["verdict"] == "pass");
-  CHECK((*FindRequirement(r, "vz P99"))["verdict"] == "not_demonstrable");
-  CHECK((*FindRequirement(r, "vz P90"))["verdict"] == "pass");
-  CHECK((*FindRequirement(r, "vz P50 too strict"))["verdict"] == "fail");
-  CHECK((*FindRequirement(r, "vz max"))["verdict"] == "pass");
+  CHECK(a->verdict == Verdict::kNotDemonstrable);
+  REQUIRE(a->cells.size() == 1);
+  CHECK(a->cells[0].needed_runs == 230);
+  CHECK(a->cells[0].text.find("need at least 230") != std::string::npos);
+  CHECK(a->cells[0].demonstrated_reliability == Approx(0.9623506263980885));
+  CHECK(FindRequirement(r, "landed 95/90")->verdict == Verdict::kPass);
+  CHECK(FindRequirement(r, "vz P99")->verdict == Verdict::kNotDemonstrable);
+  CHECK(FindRequirement(r, "vz P90")->verdict == Verdict::kPass);
+  CHECK(FindRequirement(r, "vz P50 too strict")->verdict == Verdict::kFail);
+  CHECK(FindRequirement(r, "vz max")->verdict == Verdict::kPass);
   CHECK(r.requirement_failed);
   // With 230 runs the 99/90 requirements pass.
   spec.runs = 230;
@@ -159,8 +167,8 @@ TEST_CASE("requirements: pass, fail and 'not demonstrable with N runs - need at 
   const fs::path dir2 = Fresh("requirements230");
   WriteSyntheticCampaign(dir2, spec);
   const ReduceResult r2 = Reduce(dir2);
-  CHECK((*FindRequirement(r2, "inside 99/90"))["verdict"] == "pass");
-  CHECK((*FindRequirement(r2, "vz P99"))["verdict"] == "pass");
+  CHECK(FindRequirement(r2, "inside 99/90")->verdict == Verdict::kPass);
+  CHECK(FindRequirement(r2, "vz P99")->verdict == Verdict::kPass);
   CHECK_FALSE(r2.requirement_failed);
 }
 
@@ -178,14 +186,21 @@ TEST_CASE("clearance along logged trajectories and P(contact) across runs", "[ca
   const fs::path dir = Fresh("clearance");
   WriteSyntheticCampaign(dir, spec);
   const ReduceResult r = Reduce(dir);
-  const Json& cl = r.stats["cells"][0]["clearance"];
-  CHECK(cl["n"] == 40);
+  REQUIRE(r.stats.cells[0].clearance);
+  const ClearanceStats& cl = *r.stats.cells[0].clearance;
+  CHECK(cl.n == 40);
   // At t = 0 the capsule is at the origin: 2.0 - 0.5 - 0.2 = 1.3 m from the box; moving away or past.
-  CHECK(cl["distribution"]["max"].get<double>() <= 1.3 + 1e-9);
-  CHECK(cl["distribution"]["min"].get<double>() >= 0.0);
-  CHECK(cl.contains("p_contact_cp"));
-  CHECK(r.stats["clearance_runs"].size() == 40);
-  CHECK(r.stats["clearance_runs"][0]["obstacle"].get<std::string>().find("box") != std::string::npos);
+  CHECK(cl.distribution.max <= 1.3 + 1e-9);
+  CHECK(cl.distribution.min >= 0.0);
+  CHECK(cl.p_contact_cp.upper >= cl.p_contact);
+  // The JSON writer puts the same numbers into report.json.
+  const Json j = StatisticsJson(r.stats, r.analysis);
+  CHECK(j["cells"][0]["clearance"]["n"] == 40);
+  CHECK(j["cells"][0]["clearance"].contains("p_contact_cp"));
+  REQUIRE(r.stats.clearance_runs);
+  CHECK(r.stats.clearance_runs->size() == 40);
+  CHECK(r.stats.clearance_runs->front().obstacle.find("box") != std::string::npos);
+  CHECK(j["clearance_runs"].size() == 40);
 }
 
 TEST_CASE("trade cells: per-cell statistics and McNemar pairs by replicate", "[campaign]") {
@@ -197,17 +212,16 @@ TEST_CASE("trade cells: per-cell statistics and McNemar pairs by replicate", "[c
   const fs::path dir = Fresh("trade");
   WriteSyntheticCampaign(dir, spec);
   const ReduceResult r = Reduce(dir);
-  REQUIRE(r.stats["cells"].size() == 2);
-  CHECK(r.stats["cells"][0]["success"]["k"] == 40);
-  CHECK(r.stats["cells"][1]["success"]["k"] == 34);
-  CHECK(r.stats["cells"][1]["landing"]["mean_local"][0].get<double>() -
-            r.stats["cells"][0]["landing"]["mean_local"][0].get<double>() ==
-        Approx(5.0).margin(0.5));
-  const Json& m = r.stats["comparisons"][0];
-  CHECK(m["pairs"] == 40);
-  CHECK(m["a_pass_b_fail"] == 6);
-  CHECK(m["a_fail_b_pass"] == 0);
-  CHECK(m["p_value"].get<double>() == Approx(2.0 * BinomialCdf(0, 6, 0.5)));
+  REQUIRE(r.stats.cells.size() == 2);
+  CHECK(r.stats.cells[0].success->k == 40);
+  CHECK(r.stats.cells[1].success->k == 34);
+  CHECK(r.stats.cells[1].landing.mean_local->x() - r.stats.cells[0].landing.mean_local->x() == Approx(5.0).margin(0.5));
+  REQUIRE(r.stats.comparisons.size() == 1);
+  const McNemarResult& m = r.stats.comparisons[0].test;
+  CHECK(m.pairs == 40);
+  CHECK(m.pass_fail == 6);
+  CHECK(m.fail_pass == 0);
+  CHECK(m.p_value == Approx(2.0 * BinomialCdf(0, 6, 0.5)));
 }
 
 TEST_CASE("bad input: not a campaign, foreign and corrupt run files, bad polygon, negative radius", "[campaign][bad]") {
@@ -306,7 +320,8 @@ TEST_CASE("reader processes and reader threads give identical tables and statist
   threads.processes = 1;
   threads.keep_tracks = procs.keep_tracks = true;
   procs.processes = 3;
-  Json a = Reduce(dir, threads).stats, b = Reduce(dir, procs).stats;
+  const ReduceResult ra = Reduce(dir, threads), rb = Reduce(dir, procs);
+  Json a = StatisticsJson(ra.stats, ra.analysis), b = StatisticsJson(rb.stats, rb.analysis);
   a["provenance"].erase("reduced_at");
   b["provenance"].erase("reduced_at");
   CHECK(a.dump() == b.dump());

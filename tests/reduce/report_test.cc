@@ -104,7 +104,7 @@ TEST_CASE("report: user strings are escaped for their context; a placeholder in 
   const std::string hostile = "</title><script>alert(1)</script> & <!-- /*@data@*/ /*@vega@*/ <!--@title@--> "
                               "\xE2\x80\xA8 line\xE2\x80\xA9 sep";
   r.info.description = hostile;
-  r.stats["provenance"]["description"] = hostile;
+  r.stats.provenance.description = hostile;
   WriteReport(r, dir / "report");
   std::stringstream s;
   s << std::ifstream(dir / "report" / "index.html").rdbuf();
