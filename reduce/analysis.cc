@@ -9,6 +9,7 @@
 #include <numbers>
 #include <set>
 
+#include "campaigns/layout/analysis_schema.h"
 #include "core/config/units.h"
 #include "core/version.h"
 #include "reduce/reduce.h"
@@ -21,6 +22,11 @@ using Json = nlohmann::json;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kSensitivityAlpha = 0.05;
 const std::vector<double> kPercentiles = {0.01, 0.05, 0.5, 0.95, 0.99};
+
+const Json& EmptyObject() {
+  static const Json empty = Json::object();
+  return empty;
+}
 
 double Probability(const Json& j, const std::string& context) {
   const double p = j.get<double>();
@@ -110,23 +116,26 @@ RequirementCell JudgeBinomial(int k, int n, double R, double C) {
 
 }  // namespace
 
-AnalysisOptions AnalysisOptions::FromJson(const Json& a, const std::filesystem::path& base_dir) {
+AnalysisOptions AnalysisOptions::FromJson(const Json& analysis, const std::filesystem::path& base_dir) {
   AnalysisOptions o;
-  if (a.is_null()) return o;
-  if (!a.is_object()) throw std::invalid_argument("analysis: expected an object");
+  if (!analysis.is_null() && !analysis.is_object()) throw std::invalid_argument("analysis: expected an object");
+  const Json& a = analysis.is_null() ? EmptyObject() : analysis;
+  // A field left out takes the schema's default (a frozen campaign.json carries them all).
+  auto field = [&a](const char* name, const char* pointer) -> const Json& {
+    return a.contains(name) ? a[name] : campaigns::AnalysisDefault(pointer);
+  };
   if (a.contains("target") && !a["target"].is_null()) {
     const auto& t = a["target"];
     if (!t.is_array() || t.size() != 2) throw std::invalid_argument("analysis.target: expected [North, East]");
     o.target_NE = Eigen::Vector2d(config::ToSi(t[0], config::kLength, "analysis.target[0]"),
                                   config::ToSi(t[1], config::kLength, "analysis.target[1]"));
   }
-  if (a.contains("ellipse_probabilities")) {
-    o.ellipse_probabilities.clear();
-    for (std::size_t i = 0; i < a["ellipse_probabilities"].size(); ++i)
-      o.ellipse_probabilities.push_back(
-          Probability(a["ellipse_probabilities"][i], fmt::format("analysis.ellipse_probabilities[{}]", i)));
+  {
+    const Json& ps = field("ellipse_probabilities", "/ellipse_probabilities");
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      o.ellipse_probabilities.push_back(Probability(ps[i], fmt::format("analysis.ellipse_probabilities[{}]", i)));
   }
-  if (a.contains("confidence")) o.confidence = Probability(a["confidence"], "analysis.confidence");
+  o.confidence = Probability(field("confidence", "/confidence"), "analysis.confidence");
   if (a.contains("airfield") && !a["airfield"].is_null()) {
     const auto& f = a["airfield"];
     if (!f.contains("vertices") || !f["vertices"].is_array())
@@ -143,27 +152,36 @@ AnalysisOptions AnalysisOptions::FromJson(const Json& a, const std::filesystem::
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("analysis.airfield: ") + e.what());
     }
-    if (f.contains("footprint_radius")) {
-      o.footprint_radius = config::ToSi(f["footprint_radius"], config::kLength, "analysis.airfield.footprint_radius");
-      if (!(o.footprint_radius >= 0))
-        throw std::invalid_argument(fmt::format("analysis.airfield.footprint_radius = {}: must be >= 0", o.footprint_radius));
-    }
+    o.footprint_radius = config::ToSi(f.contains("footprint_radius") ? f["footprint_radius"]
+                                                                      : campaigns::AnalysisDefault("/airfield/footprint_radius"),
+                                      config::kLength, "analysis.airfield.footprint_radius");
+    if (!(o.footprint_radius >= 0))
+      throw std::invalid_argument(fmt::format("analysis.airfield.footprint_radius = {}: must be >= 0", o.footprint_radius));
   }
   if (a.contains("clearance") && !a["clearance"].is_null())
     o.clearance = ClearanceModel::FromJson(a["clearance"], base_dir);
-  if (a.contains("requirements")) {
-    for (std::size_t i = 0; i < a["requirements"].size(); ++i) {
-      const auto& r = a["requirements"][i];
+  {
+    const Json& requirements = field("requirements", "/requirements");
+    for (std::size_t i = 0; i < requirements.size(); ++i) {
+      const auto& r = requirements[i];
       const std::string ctx = fmt::format("analysis.requirements[{}]", i);
+      if (!r.is_object()) throw std::invalid_argument(ctx + ": expected an object");
+      // metric, kind and name have no default (the schema requires them).
+      auto text = [&](const char* key) {
+        if (!r.contains(key)) return std::string();
+        if (!r[key].is_string()) throw std::invalid_argument(fmt::format("{}.{}: expected a string", ctx, key));
+        return r[key].get<std::string>();
+      };
       Requirement q;
-      q.metric = r.value("metric", "");
-      q.kind = r.value("kind", "");
-      q.name = r.value("name", q.metric);
+      q.metric = text("metric");
+      q.kind = text("kind");
+      q.name = text("name");
       if (q.metric.empty()) throw std::invalid_argument(ctx + ".metric: missing");
       static const std::set<std::string> kinds = {"probability", "percentile_max", "percentile_min", "min", "max"};
       if (!kinds.count(q.kind))
         throw std::invalid_argument(fmt::format("{}.kind = \"{}\": expected probability, percentile_max, "
                                                 "percentile_min, min or max", ctx, q.kind));
+      if (q.name.empty()) throw std::invalid_argument(ctx + ".name: missing");
       if (q.metric == "landed_inside_airfield" && !o.airfield)
         throw std::invalid_argument(ctx + ": metric landed_inside_airfield needs analysis.airfield");
       if (q.metric == "min_clearance" && !o.clearance)

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "campaigns/layout/analysis_schema.h"
 #include "core/config/units.h"
 #include "core/math/rotation.h"
 
@@ -380,10 +381,9 @@ ClearanceModel ClearanceModel::FromJson(const Json& c, const std::filesystem::pa
   for (std::size_t i = 0; i < c["obstacles"].size(); ++i)
     m.obstacles_W.push_back(ParsePrimitive(c["obstacles"][i], true,
                                            "analysis.clearance.obstacles[" + std::to_string(i) + "]", base_dir));
-  if (c.contains("threshold")) {
-    m.threshold = config::ToSi(c["threshold"], config::kLength, "analysis.clearance.threshold");
-    if (!(m.threshold >= 0)) throw std::invalid_argument("analysis.clearance.threshold: must be >= 0");
-  }
+  m.threshold = config::ToSi(c.contains("threshold") ? c["threshold"] : campaigns::AnalysisDefault("/clearance/threshold"),
+                             config::kLength, "analysis.clearance.threshold");
+  if (!(m.threshold >= 0)) throw std::invalid_argument("analysis.clearance.threshold: must be >= 0");
   if (c.contains("max_refine_depth")) m.max_refine_depth = c["max_refine_depth"].get<int>();
   m.Finalize();
   return m;

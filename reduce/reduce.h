@@ -44,23 +44,26 @@ struct Requirement {
   std::string name;
   std::string metric;     // "landed_inside_airfield", "landed", "min_clearance" or a summary metric
   std::string kind;       // probability | percentile_max | percentile_min | min | max
-  double threshold = 0;   // SI
-  double probability = 0.99;
-  double confidence = 0.9;
+  double threshold = 0;   // SI (0 for the boolean metrics, which take none)
+  double probability = NAN;      // when has_probability
+  double confidence = NAN;       // the requirement's, else analysis.confidence
   bool has_probability = false;  // min/max without a probability judge the observed runs only
 };
 
-// The campaign's /campaign/analysis section with defaults filled in.
+// The campaign's /campaign/analysis section, read once by FromJson. Every field a campaign leaves
+// out takes the default declared in campaigns::AnalysisSchema() (campaigns/layout/analysis_schema.h),
+// the schema campaign.json is validated against: none is repeated here.
 struct AnalysisOptions {
-  std::optional<Eigen::Vector2d> target_NE;      // default: each run's summary target_north/east
-  std::vector<double> ellipse_probabilities = {0.5, 0.95, 0.99};
-  double confidence = 0.9;
+  std::optional<Eigen::Vector2d> target_NE;      // absent: each run's summary target_north/east
+  std::vector<double> ellipse_probabilities;     // in (0, 1)
+  double confidence = NAN;                       // of bounds and requirement tests, in (0, 1)
   std::optional<Polygon> airfield;               // North/East vertices in W [m]
-  double footprint_radius = 0.0;                 // [m]
+  double footprint_radius = NAN;                 // [m], with an airfield
   std::vector<Requirement> requirements;
   std::optional<ClearanceModel> clearance;
 
-  // Throws std::invalid_argument naming the field ("analysis.airfield: ...").
+  // `analysis` may be null (all defaults). Throws std::invalid_argument naming the field
+  // ("analysis.airfield: ...").
   static AnalysisOptions FromJson(const nlohmann::json& analysis, const std::filesystem::path& base_dir);
 };
 

@@ -1,7 +1,8 @@
 # The campaign directory's layout (campaigns/layout/layout.h): names, paths, the campaign.json and
-# journal readers, the plan.csv splitter and the one atomic file writer. Linked by rs_campaigns and by
+# journal readers, the plan.csv splitter, the one atomic file writer, and the schema of campaign.json's
+# /analysis section (its defaults are reduce's). Linked by rs_campaigns and by
 # rs_reduce, which links nothing else of campaigns/ (docs/dev/campaign-contract.md).
 rs_library(rs_campaigns_layout
-  SOURCES layout.cc atomic_file.cc
-  PUBLIC_LINK nlohmann_json::nlohmann_json
+  SOURCES layout.cc atomic_file.cc analysis_schema.cc
+  PUBLIC_LINK rs_config nlohmann_json::nlohmann_json
   PRIVATE_LINK fmt::fmt)

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "campaigns/campaign_schema.h"
+#include "campaigns/layout/analysis_schema.h"
 #include "campaigns/sha256.h"
 #include "campaign_fixture.h"
 #include "core/config/error.h"
@@ -17,6 +18,18 @@ TEST_CASE("SHA-256 matches the FIPS 180-2 example vectors") {
   CHECK(Sha256Hex("") == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   CHECK(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq") ==
         "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+}
+
+TEST_CASE("The campaign's /analysis is the layout library's analysis schema, defaults and all") {
+  for (const char* field : {"/ellipse_probabilities", "/confidence", "/airfield/footprint_radius", "/requirements",
+                            "/clearance/threshold"}) {
+    INFO(field);
+    const config::Schema* in_campaign = config::Find(CampaignSchema(), std::string("/analysis") + field);
+    REQUIRE(in_campaign != nullptr);
+    CHECK(in_campaign->default_value() == AnalysisDefault(field));
+  }
+  CHECK(config::Find(CampaignSchema(), "/analysis/confidence")->default_value() == 0.9);
+  CHECK_THROWS_AS(AnalysisDefault("/target"), std::logic_error);  // optional, no default
 }
 
 TEST_CASE("LoadCampaign applies overrides to the scenario before validating it") {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 
+#include "campaigns/layout/analysis_schema.h"
 #include "core/output/run_file.h"
 #include "reduce/reduce.h"
 #include "reduce/stats.h"
@@ -302,6 +303,35 @@ TEST_CASE("bad input: not a campaign, foreign and corrupt run files, bad polygon
   spec.analysis = {{"airfield", {{"vertices", {{0, 0}, {1, 1}, {1, 0}, {0, 1}}}}}};
   WriteSyntheticCampaign(bad, spec);
   CHECK_THROWS_AS(Reduce(bad), std::invalid_argument);
+}
+
+TEST_CASE("analysis fields left out take the campaign schema's defaults, none of reduce's own", "[campaign]") {
+  const AnalysisOptions o = AnalysisOptions::FromJson(nullptr, ".");
+  const Json& schema_p = rotorsweep::campaigns::AnalysisDefault("/ellipse_probabilities");
+  REQUIRE(o.ellipse_probabilities.size() == schema_p.size());
+  for (std::size_t i = 0; i < schema_p.size(); ++i) CHECK(o.ellipse_probabilities[i] == schema_p[i].get<double>());
+  CHECK(o.confidence == rotorsweep::campaigns::AnalysisDefault("/confidence").get<double>());
+  CHECK(o.requirements.empty());
+  CHECK_FALSE(o.airfield);
+  CHECK_FALSE(o.clearance);
+  // Nested defaults: the footprint radius of an airfield, the clearance threshold (0.1 m).
+  const AnalysisOptions f = AnalysisOptions::FromJson(
+      {{"airfield", {{"vertices", {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}}}},
+       {"clearance",
+        {{"envelope", {{{"type", "capsule"}, {"p0", {0, 0, 0}}, {"p1", {1, 0, 0}}, {"radius", 0.2}}}},
+         {"obstacles", {{{"type", "box"}, {"center", {0, 0, 5}}, {"half_extents", {1, 1, 1}}}}}}}},
+      ".");
+  CHECK(f.footprint_radius == rotorsweep::campaigns::AnalysisDefault("/airfield/footprint_radius").get<double>());
+  REQUIRE(f.clearance);
+  CHECK(f.clearance->threshold == Approx(0.1));
+  CHECK(f.clearance->threshold == rotorsweep::campaigns::AnalysisDefault("/clearance/threshold").get<double>());
+  // A requirement's name, metric and kind have no default.
+  CHECK_THROWS_WITH(AnalysisOptions::FromJson({{"requirements", {{{"metric", "landed"}, {"kind", "probability"},
+                                                                  {"probability", 0.9}}}}},
+                                              "."),
+                    "analysis.requirements[0].name: missing");
+  CHECK_THROWS_WITH(AnalysisOptions::FromJson({{"requirements", {{{"name", 3}, {"metric", "landed"}}}}}, "."),
+                    "analysis.requirements[0].name: expected a string");
 }
 
 TEST_CASE("reader processes and reader threads give identical tables and statistics", "[campaign]") {
