@@ -31,6 +31,7 @@
 
 #include "reduce/clearance.h"
 #include "reduce/geometry.h"
+#include "reduce/results.h"
 
 namespace rotorsweep::reduce {
 
@@ -43,23 +44,26 @@ struct Requirement {
   std::string name;
   std::string metric;     // "landed_inside_airfield", "landed", "min_clearance" or a summary metric
   std::string kind;       // probability | percentile_max | percentile_min | min | max
-  double threshold = 0;   // SI
-  double probability = 0.99;
-  double confidence = 0.9;
+  double threshold = 0;   // SI (0 for the boolean metrics, which take none)
+  double probability = NAN;      // when has_probability
+  double confidence = NAN;       // the requirement's, else analysis.confidence
   bool has_probability = false;  // min/max without a probability judge the observed runs only
 };
 
-// The campaign's /campaign/analysis section with defaults filled in.
+// The campaign's /campaign/analysis section, read once by FromJson. Every field a campaign leaves
+// out takes the default declared in campaigns::AnalysisSchema() (campaigns/layout/analysis_schema.h),
+// the schema campaign.json is validated against: none is repeated here.
 struct AnalysisOptions {
-  std::optional<Eigen::Vector2d> target_NE;      // default: each run's summary target_north/east
-  std::vector<double> ellipse_probabilities = {0.5, 0.95, 0.99};
-  double confidence = 0.9;
+  std::optional<Eigen::Vector2d> target_NE;      // absent: each run's summary target_north/east
+  std::vector<double> ellipse_probabilities;     // in (0, 1)
+  double confidence = NAN;                       // of bounds and requirement tests, in (0, 1)
   std::optional<Polygon> airfield;               // North/East vertices in W [m]
-  double footprint_radius = 0.0;                 // [m]
+  double footprint_radius = NAN;                 // [m], with an airfield
   std::vector<Requirement> requirements;
   std::optional<ClearanceModel> clearance;
 
-  // Throws std::invalid_argument naming the field ("analysis.airfield: ...").
+  // `analysis` may be null (all defaults). Throws std::invalid_argument naming the field
+  // ("analysis.airfield: ...").
   static AnalysisOptions FromJson(const nlohmann::json& analysis, const std::filesystem::path& base_dir);
 };
 
@@ -129,20 +133,21 @@ struct ReduceResult {
   CampaignInfo info;
   AnalysisOptions analysis;
   SummaryTable table;
-  nlohmann::json stats;            // everything the report shows (report.json without tracks)
+  Statistics stats;                // everything the report shows (report.json without rows and tracks)
   std::vector<std::string> warnings;
   std::vector<Track> tracks;
   int planned = 0, done = 0, failed = 0, missing = 0, corrupt = 0, foreign = 0;
-  bool requirement_failed = false;  // some requirement judged "fail" in some cell
+  bool requirement_failed = false;  // stats.requirement_failed
   double read_seconds = 0, analysis_seconds = 0;
 };
 
 // Reads and analyses the campaign directory `dir`.
 ReduceResult Reduce(const std::filesystem::path& dir, const ReduceOptions& options = {});
 
-// Recomputes the statistics of `result` from its table (used by Reduce; exposed for tests).
-nlohmann::json Analyse(const CampaignInfo& info, const AnalysisOptions& analysis, const SummaryTable& table,
-                       bool& requirement_failed);
+// The statistics of a summary table (used by Reduce; exposed for tests). Provenance warnings and
+// clearance_runs are Reduce's to fill in. Throws std::invalid_argument for a requirement on a
+// metric the runs do not carry.
+Statistics Analyse(const CampaignInfo& info, const AnalysisOptions& analysis, const SummaryTable& table);
 
 // Writes OUT/summary.h5 and OUT/summary.csv (through temporary names).
 void WriteSummary(const ReduceResult& result);

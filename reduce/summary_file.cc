@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "campaigns/layout/atomic_file.h"
 #include "reduce/reduce.h"
 
 namespace rotorsweep::reduce {
@@ -92,20 +93,28 @@ std::string CsvField(const std::string& s) {
 
 std::string CsvNumber(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : std::string(); }
 
-void WriteH5(const ReduceResult& r, const fs::path& file) {
+// Writes summary.h5 into `open_path` (the atomic file's /proc/self/fd/N); `file` names it in errors.
+void WriteH5(const ReduceResult& r, const std::string& open_path, const fs::path& file) {
   const SummaryTable& t = r.table;
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
 #if H5_VERSION_GE(1, 10, 7)
   H5Pset_file_locking(fapl, false, true);
 #endif
-  const hid_t f = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  const hid_t f = H5Fcreate(open_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
   H5Pclose(fapl);
   if (f < 0) throw std::runtime_error("cannot create " + file.string());
   try {
     NumAttr<std::int32_t>(f, "format_version", 1, H5T_STD_I32LE);
     StringAttr(f, "campaign_hash", r.info.hash);
     StringAttr(f, "campaign_dir", r.info.dir.string());
-    for (const auto& [k, v] : r.stats["counts"].items()) NumAttr<std::int64_t>(f, k.c_str(), v.get<std::int64_t>(), H5T_STD_I64LE);
+    {  // The campaign counts, in name order.
+      const CampaignCounts& c = r.stats.counts;
+      for (const auto& [k, v] : std::initializer_list<std::pair<const char*, std::int64_t>>{
+               {"cells", c.cells}, {"corrupt", c.corrupt}, {"done", c.done}, {"failed", c.failed},
+               {"foreign", c.foreign}, {"landed", c.landed}, {"missing", c.missing},
+               {"planned", static_cast<std::int64_t>(c.planned)}})
+        NumAttr<std::int64_t>(f, k, v, H5T_STD_I64LE);
+    }
     std::vector<std::int64_t> ids, cells;
     std::vector<std::string> state, outcome, reason, failure;
     for (const auto& row : t.rows) {
@@ -143,26 +152,24 @@ void WriteH5(const ReduceResult& r, const fs::path& file) {
       WriteDoubles(f, "derived/" + t.derived[i].name, column([i](const RunRow& w) { return w.derived[i]; }), {n},
                    t.derived[i].unit, "derived");
     // Landing statistics per cell, at full precision, for cross-checks.
-    for (const auto& c : r.stats["cells"]) {
-      const auto& L = c["landing"];
-      const std::string g = fmt::format("statistics/cell_{}/landing/", c["cell"].get<int>());
-      if (!L.contains("covariance")) continue;
-      WriteDoubles(f, g + "mean_local_NE", {L["mean_local"][0].get<double>(), L["mean_local"][1].get<double>()}, {2}, "m");
-      const auto& cv = L["covariance"];
-      WriteDoubles(f, g + "covariance_NE",
-                   {cv[0][0].get<double>(), cv[0][1].get<double>(), cv[1][0].get<double>(), cv[1][1].get<double>()},
-                   {2, 2}, "m^2");
-      if (!L.contains("ellipses")) continue;
+    for (const CellResult& c : r.stats.cells) {
+      const LandingStats& L = c.landing;
+      const std::string g = fmt::format("statistics/cell_{}/landing/", c.cell);
+      if (!L.covariance) continue;
+      WriteDoubles(f, g + "mean_local_NE", {L.mean_local->x(), L.mean_local->y()}, {2}, "m");
+      const Eigen::Matrix2d& cv = *L.covariance;
+      WriteDoubles(f, g + "covariance_NE", {cv(0, 0), cv(0, 1), cv(1, 0), cv(1, 1)}, {2, 2}, "m^2");
+      if (!L.positive_definite) continue;
       std::vector<double> p, kc, kh, ac, bc, ah, bh, az;
-      for (const auto& e : L["ellipses"]) {
-        p.push_back(e["p"].get<double>());
-        kc.push_back(e["chi2"]["k"].get<double>());
-        ac.push_back(e["chi2"]["semi_major"].get<double>());
-        bc.push_back(e["chi2"]["semi_minor"].get<double>());
-        kh.push_back(e["hotelling"]["k"].get<double>());
-        ah.push_back(e["hotelling"]["semi_major"].get<double>());
-        bh.push_back(e["hotelling"]["semi_minor"].get<double>());
-        az.push_back(e["chi2"]["azimuth_deg"].get<double>());
+      for (const EllipseSet& e : L.ellipses) {
+        p.push_back(e.p);
+        kc.push_back(e.chi2.k);
+        ac.push_back(e.chi2.semi_major);
+        bc.push_back(e.chi2.semi_minor);
+        kh.push_back(e.hotelling.k);
+        ah.push_back(e.hotelling.semi_major);
+        bh.push_back(e.hotelling.semi_minor);
+        az.push_back(e.chi2.azimuth_deg);
       }
       const hsize_t m = p.size();
       WriteDoubles(f, g + "ellipse_probability", p, {m}, "1");
@@ -181,9 +188,10 @@ void WriteH5(const ReduceResult& r, const fs::path& file) {
   if (H5Fclose(f) < 0) throw std::runtime_error("cannot close " + file.string());
 }
 
-void WriteCsv(const ReduceResult& r, const fs::path& file) {
+// Writes summary.csv into `open_path`; `file` names it in errors.
+void WriteCsv(const ReduceResult& r, const std::string& open_path, const fs::path& file) {
   const SummaryTable& t = r.table;
-  std::ofstream out(file);
+  std::ofstream out(open_path);
   std::string h = "run_id,cell,state,outcome,reason,failure";
   for (const auto& c : t.inputs) {
     h += ',';
@@ -234,21 +242,19 @@ void WriteSummary(const ReduceResult& r) {
   void* data;
   H5Eget_auto2(H5E_DEFAULT, &func, &data);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const fs::path h5 = r.info.dir / "summary.h5", csv = r.info.dir / "summary.csv";
-  const fs::path h5tmp = r.info.dir / "summary.h5.tmp", csvtmp = r.info.dir / "summary.csv.tmp";
+  const campaigns::CampaignPaths paths{r.info.dir};
   try {
-    WriteH5(r, h5tmp);
-    WriteCsv(r, csvtmp);
+    // Both written before either replaces the old one; an exception removes both temporaries.
+    campaigns::AtomicFile h5(paths.SummaryH5()), csv(paths.SummaryCsv());
+    WriteH5(r, h5.FdPath(), h5.temporary());
+    WriteCsv(r, csv.FdPath(), csv.temporary());
+    H5Eset_auto2(H5E_DEFAULT, func, data);
+    h5.Commit();
+    csv.Commit();
   } catch (...) {
     H5Eset_auto2(H5E_DEFAULT, func, data);
-    std::error_code ec;
-    fs::remove(h5tmp, ec);
-    fs::remove(csvtmp, ec);
     throw;
   }
-  H5Eset_auto2(H5E_DEFAULT, func, data);
-  fs::rename(h5tmp, h5);
-  fs::rename(csvtmp, csv);
 }
 
 }  // namespace rotorsweep::reduce
