@@ -2,6 +2,7 @@
 #include "campaigns/worker.h"
 
 #include <sys/prctl.h>
+#include <sysexits.h>
 #include <unistd.h>
 
 #include <fmt/core.h>
@@ -125,7 +126,19 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const dispersions::RunPlan& p
     result.reason = fmt::format("the run's model could not be built: {}", e.what());
     return result;
   }
-  sim::SimStatus status = simulator->Run();
+  // Run() ends every numerical failure itself (a diverged status, core/sim/numerical_error.h);
+  // an exception out of it is a bug in the kernel, not a result: a crash (no file), which the
+  // executors record and retry like a worker killed by a signal. EX_SOFTWARE is outside WorkerExit,
+  // so ClassifyWorkerExit files it as a crash with this reason.
+  sim::SimStatus status;
+  try {
+    status = simulator->Run();
+  } catch (const std::exception& e) {
+    result.exit_code = EX_SOFTWARE;
+    result.failure = FailureKind::kCrash;
+    result.reason = fmt::format("the simulation threw (a bug, not a numerical outcome): {}", e.what());
+    return result;
+  }
   if (inject && FaultRequested("diverge", request.run_id, request.attempt)) {
     status.outcome = sim::SimOutcome::kDiverged;
     status.component = "fault_injection";

@@ -1,6 +1,7 @@
 #include "core/sim/contact_step.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -78,6 +79,15 @@ double Rk4StableStepAlong(std::complex<double> l) {
     (InRk4StabilityRegion(mid * l) ? lo : hi) = mid;
   }
   return lo;
+}
+
+double ChooseRk4Step(const Rk4StepPolicy& policy, const Rk4StepInputs& in) {
+  const double band = 0.01 + 2.0 * std::hypot(in.ground_speed, in.vertical_velocity) * in.dt_tick;
+  const bool near_ground = in.feet_in_contact > 0 || in.min_foot_height < band;
+  double load = 0;
+  for (const double f : in.foot_force) load = std::max(load, f);
+  const double load_ratio = load > policy.reference_load ? policy.reference_load / load : 1.0;
+  return near_ground ? std::min(policy.free_step, policy.contact_step * load_ratio) : policy.free_step;
 }
 
 }  // namespace rotorsweep::sim

@@ -18,6 +18,7 @@
 // not shared equally, slip). The simulator uses the smaller of this and the scenario's step while a
 // foot is near the ground (docs/physics/simulator.md).
 #include <complex>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,5 +46,30 @@ bool InRk4StabilityRegion(std::complex<double> z);
 
 // The largest h with h * lambda inside the region along the ray (lambda != 0).
 double Rk4StableStepAlong(std::complex<double> lambda);
+
+// The rk4 step policy of the simulator, applied before every tick's advance (Simulator::Run).
+// Near or on the ground the contact's fast modes bound the explicit step; in flight the free step
+// holds. "Near" is a foot in contact, or the lowest foot closer to the terrain than a band that
+// covers a tick of travel twice over (0.01 m + 2 |v| dt_tick), so a step never starts in the air
+// and ends deep in the ground. The contact step is computed at the static load; the friction
+// slope grows with the normal force, so a touchdown impact (10x the static load) shortens it in
+// proportion: h = min(free_step, contact_step * min(1, reference_load / max_f F_f)).
+struct Rk4StepPolicy {
+  double free_step = 0;       // s: the step in flight (scenario step or the flying stability limit)
+  double contact_step = 0;    // s: the bound near the ground at the reference load (+inf: none)
+  double reference_load = 0;  // N per foot at which contact_step holds
+};
+
+struct Rk4StepInputs {
+  double ground_speed = 0;       // m/s: horizontal speed of the B origin
+  double vertical_velocity = 0;  // m/s: v_WB_W.z
+  double dt_tick = 0;            // s
+  int feet_in_contact = 0;       // at the last derivative evaluation
+  double min_foot_height = 0;    // m: lowest foot above the terrain at the last tick
+  std::span<const double> foot_force;  // N: normal force per foot at the last evaluation
+};
+
+// The step bound for the next tick.
+double ChooseRk4Step(const Rk4StepPolicy& policy, const Rk4StepInputs& in);
 
 }  // namespace rotorsweep::sim

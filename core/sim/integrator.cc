@@ -1,5 +1,7 @@
 #include "core/sim/integrator.h"
 
+#include "core/sim/numerical_error.h"
+
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -67,7 +69,16 @@ class Rk4Integrator final : public Integrator {
   const double* state() const override { return x_.data(); }
   double time() const override { return t_; }
   IntegratorStats stats() const override { return stats_; }
-  void SetMaxStep(double max_step) override { max_step_ = max_step; }
+  // A bound that is not positive (a NaN, or a contact bound driven to zero by an infinite foot
+  // load) would leave no step to take: the step size has collapsed.
+  void SetMaxStep(double max_step) override {
+    if (!(max_step > 0)) {
+      throw NumericalError("integrator", t_,
+                           "rk4 step bound collapsed to " + std::to_string(max_step) + " s at t = " +
+                               std::to_string(t_) + " s");
+    }
+    max_step_ = max_step;
+  }
 
  private:
   void Step(double t, double h) {

@@ -11,8 +11,10 @@
 //               fourth-order embedded table).
 // SUNDIALS 6 needs a SUNContext per simulation: each integrator owns one.
 // Exceptions thrown by the derivative function are caught in the SUNDIALS callback, stored, and
-// rethrown after the solver returns (STYLE.md item 10). A solver failure returns a status with the
-// solver's message instead of throwing.
+// rethrown with their type after the solver returns (STYLE.md item 10): a sim::NumericalError
+// stays one. A solver failure returns a status with the solver's message instead of throwing. The
+// rk4 integrator throws sim::NumericalError when its step bound collapses (SetMaxStep with a bound
+// that is not positive).
 #include <functional>
 #include <memory>
 #include <string>

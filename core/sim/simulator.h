@@ -2,29 +2,28 @@
 // The closed-loop simulator: one function evaluates the state derivative in a fixed, documented
 // stage order, and an integer-tick schedule runs the discrete components between integrations.
 //
-// Continuous state x (layout fixed at construction, see StateLayout):
-//   multibody q (root position, quaternion, rotor azimuths, blade flap hinges, leg hinges) and v,
-//   per rotor: Pitt–Peters inflow (λ0, λs, λc) in rotor wind axes; per swashplate rotor three
-//   servos (position, rate); per motor with inductance its current; battery energy drawn from the
-//   cells (J) and charge drawn (C).
-// Derivative stages (CalcDerivatives), in this order:
+// Continuous state x: core/sim/state_layout.h. The derivative (CalcDerivatives) is the stage
+// pipeline of core/sim/stages.h, in this order:
+//   0. state guard   a non-finite state gives a NaN derivative and nothing else
 //   1. environment   atmosphere at the vehicle's height
 //   2. kinematics    body poses and velocities (articulated-body recursion's first pass)
-//   3. actuators     servo rates; motor currents and shaft torques from the held voltages
-//   4. aerodynamics  per rotor: air-relative hub velocity in the shaft frame, rotor wind axes,
-//                    ground effect, interference, blade elements (blade-resolved or
+//   3. actuators     servo rates towards the held delayed commands
+//   4. aerodynamics  fuselage drag; per rotor: air-relative hub velocity in the shaft frame, rotor
+//                    wind axes, ground effect, interference, blade elements (blade-resolved or
 //                    azimuth-averaged; with flap hinges each blade's angle and rate from its
-//                    hinge and its load on its blade body, core/sim/flap_hinge.h), inflow rates;
-//                    fuselage drag
-//   4b. drive train  battery bus voltage (sagging under the total load), motor controllers (duty
+//                    hinge and its load on its blade body, core/sim/flap_hinge.h), inflow rates
+//   5. drive train   battery bus voltage (sagging under the total load), motor controllers (duty
 //                    limit, losses), motor currents and shaft torques from the held voltage
 //                    commands (core/actuators/drivetrain.h); charge and energy drawn
-//   5. contact       spring–damper normal force and regularised friction at each foot
-//   6. dynamics      articulated-body forward dynamics, quaternion kinematics, power drawn
-// Discrete tick (base rate = controller rate): navigation error, flight plan, controller, mixer,
-// servo command delay lines, governors; Dryden turbulence and logging on integer multiples of the
-// tick. The discrete inputs are held between ticks (zero-order hold).
-// Nothing in CalcDerivatives or the tick allocates.
+//   6. contact       spring–damper normal force and regularised friction at each foot
+//   7. dynamics      articulated-body forward dynamics, quaternion kinematics
+// Discrete tick (base rate = controller rate): vehicle signals and truth, navigation error,
+// flight plan, controller, mixer, servo command delay lines, governors, Dryden turbulence, the
+// VRS and airfoil-data monitors; logging on integer multiples of the tick; then the flight
+// observer (take-off, touchdown, extremes: core/sim/flight_observer.h) and the end check; then the
+// rk4 step policy (core/sim/contact_step.h) and the advance. The discrete inputs are held between
+// ticks (zero-order hold). Nothing in CalcDerivatives or the tick allocates.
+// docs/dev/simulator.md walks through all of it and says where a new model goes.
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,21 +32,10 @@
 #include "core/output/signals.h"
 #include "core/sim/sim_status.h"
 #include "core/sim/simulation_model.h"
+#include "core/sim/state_layout.h"
 #include "core/sim/trim.h"
 
 namespace rotorsweep::sim {
-
-struct StateLayout {
-  int q = 0, nq = 0;  // multibody positions
-  int v = 0, nv = 0;  // multibody velocities
-  std::vector<int> inflow;         // per rotor: first of 3 (λ0, λs, λc)
-  std::vector<int> inflow_inner;   // per rotor: λ0 inside another rotor's wake (two-region inflow) or −1
-  std::vector<int> servo;          // per rotor: first of 6 (x, ẋ for 3 channels) or −1
-  std::vector<int> motor_current;  // per rotor or −1
-  int energy = 0;                  // battery energy drawn from the cells, J
-  int battery_charge = 0;          // battery charge drawn, C
-  int size = 0;
-};
 
 class Simulator {
  public:
@@ -59,7 +47,8 @@ class Simulator {
   Simulator& operator=(const Simulator&) = delete;
 
   // Flies the scenario to its end. Never throws for a physical or numerical outcome; the status
-  // says how it ended.
+  // says how it ended (a sim::NumericalError inside the run ends it as diverged,
+  // core/sim/numerical_error.h). Any other exception is a bug and propagates to the caller.
   SimStatus Run();
 
   const SimulationModel& model() const;

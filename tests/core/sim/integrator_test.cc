@@ -2,9 +2,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "core/sim/integrator.h"
+#include "core/sim/numerical_error.h"
 
 using namespace rotorsweep::sim;
 
@@ -124,5 +126,53 @@ TEST_CASE("integrator statistics count the whole run across resets (a projected 
     }
     CHECK(last_steps >= 50);
     CHECK(integ->state()[0] == Approx(std::exp(-0.5)).epsilon(1e-3));  // order 1 after each reset
+  }
+}
+
+TEST_CASE("a collapsed rk4 step bound is a NumericalError naming the integrator and the time",
+          "[sim][integrator]") {
+  IntegratorOptions o;
+  o.kind = IntegratorKind::kRk4;
+  o.max_step = 0.01;
+  auto integ = MakeIntegrator(o, 1, [](double, const double* x, double* d) { d[0] = -x[0]; });
+  const double x0[1] = {1.0};
+  integ->Initialize(0.0, x0);
+  REQUIRE(integ->AdvanceTo(0.5).ok);
+  try {
+    integ->SetMaxStep(0.0);
+    FAIL("SetMaxStep(0) did not throw");
+  } catch (const NumericalError& e) {
+    CHECK(e.component() == "integrator");
+    CHECK(e.time() == 0.5);
+    CHECK(std::string(e.what()).find("rk4 step bound collapsed") != std::string::npos);
+  }
+  CHECK_THROWS_AS(integ->SetMaxStep(std::numeric_limits<double>::quiet_NaN()), NumericalError);
+  // an infinite bound is one step per advance, not a collapse
+  CHECK_NOTHROW(integ->SetMaxStep(std::numeric_limits<double>::infinity()));
+  CHECK(integ->AdvanceTo(0.6).ok);
+}
+
+TEST_CASE("exceptions from the derivative keep their type through the SUNDIALS callbacks: a "
+          "NumericalError stays numerical, any other stays a bug",
+          "[sim][integrator]") {
+  for (const IntegratorKind kind : {IntegratorKind::kCvodeBdf, IntegratorKind::kCvodeAdams,
+                                    IntegratorKind::kArkodeErk, IntegratorKind::kRk4}) {
+    INFO(IntegratorName(kind));
+    IntegratorOptions o;
+    o.kind = kind;
+    o.max_step = 0.01;
+    const double x0[1] = {0.0};
+    auto numerical = MakeIntegrator(o, 1, [](double t, const double*, double* d) {
+      if (t > 0.3) throw NumericalError("inflow", t, "steady inflow did not converge");
+      d[0] = 1.0;
+    });
+    numerical->Initialize(0.0, x0);
+    CHECK_THROWS_AS(numerical->AdvanceTo(1.0), NumericalError);
+    auto bug = MakeIntegrator(o, 1, [](double t, const double*, double* d) {
+      if (t > 0.3) throw std::logic_error("index out of range");
+      d[0] = 1.0;
+    });
+    bug->Initialize(0.0, x0);
+    CHECK_THROWS_AS(bug->AdvanceTo(1.0), std::logic_error);
   }
 }
