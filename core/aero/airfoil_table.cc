@@ -5,24 +5,20 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/config/trim.h"
+#include "core/math/constants.h"
+
 namespace rotorsweep::aero {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 constexpr double kDeg = kPi / 180.0;
-
-std::string Trim(const std::string& s) {
-  size_t b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  size_t e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
 
 std::vector<std::string> SplitCommas(const std::string& s) {
   std::vector<std::string> out;
   std::string cell;
   std::istringstream in(s);
-  while (std::getline(in, cell, ',')) out.push_back(Trim(cell));
+  while (std::getline(in, cell, ',')) out.emplace_back(config::Trim(cell));
   if (!s.empty() && s.back() == ',') out.push_back("");
   return out;
 }
@@ -83,16 +79,16 @@ AirfoilTable AirfoilTable::FromCsvText(const std::string& text, const std::strin
   std::vector<int> row_first_line;  // line where each Mach row starts
   while (std::getline(in, raw)) {
     ++line;
-    const std::string s = Trim(raw);
+    const std::string s(config::Trim(raw));
     if (s.empty()) continue;
     if (s[0] == '#') {
       // directive "# @key = value"
-      std::string body = Trim(s.substr(1));
+      std::string body(config::Trim(s.substr(1)));
       if (!body.empty() && body[0] == '@') {
         const size_t eq = body.find('=');
         if (eq == std::string::npos) Fail(src, line, "directive '" + body + "' has no '='");
-        const std::string key = Trim(body.substr(1, eq - 1));
-        const double v = ParseNumber(Trim(body.substr(eq + 1)), src, line, "@" + key);
+        const std::string key(config::Trim(body.substr(1, eq - 1)));
+        const double v = ParseNumber(std::string(config::Trim(body.substr(eq + 1))), src, line, "@" + key);
         if (key == "cd_max") options.cd_max = v;
         else if (key == "cd_rev") options.cd_rev = v;
         else if (key == "alpha_stall_pos_deg") options.alpha_stall_pos = v * kDeg;

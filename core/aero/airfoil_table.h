@@ -38,6 +38,8 @@
 #include <string>
 #include <vector>
 
+#include "core/math/constants.h"
+
 namespace rotorsweep::aero {
 
 /// Section coefficients at one (Mach, alpha).
@@ -114,7 +116,7 @@ class AirfoilTable {
 
     Cell Locate(double mach_number, double alpha) const noexcept {
       // wrap alpha into [-pi, pi)
-      constexpr double kPi = 3.14159265358979323846;
+      using rotorsweep::math::kPi;
       if (alpha >= kPi || alpha < -kPi) alpha -= 2 * kPi * std::floor((alpha + kPi) / (2 * kPi));
       double x = (alpha + kPi) * inv_step;
       if (!(x >= 0)) x = 0;  // also NaN: never cast a NaN to int; NaN inputs still give NaN loads

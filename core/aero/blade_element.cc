@@ -8,16 +8,13 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "core/config/trim.h"
+#include "core/math/constants.h"
+
 namespace rotorsweep::aero {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-std::string Trim(const std::string& s) {
-  size_t b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
-}
+using rotorsweep::math::kPi;
 
 // Sums over the elements of one blade, in the blade's (e_r, e_t, u) basis.
 struct BladeSums {
@@ -265,12 +262,12 @@ BladeGeometryTable BladeGeometryFromCsvText(const std::string& text, const std::
   bool header = false;
   while (std::getline(in, raw)) {
     ++line;
-    const std::string s = Trim(raw);
+    const std::string s(config::Trim(raw));
     if (s.empty() || s[0] == '#') continue;
     std::vector<std::string> cells;
     std::stringstream ss(s);
     std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(Trim(cell));
+    while (std::getline(ss, cell, ',')) cells.emplace_back(config::Trim(cell));
     if (!header) {
       for (size_t k = 0; k < cells.size(); ++k) {
         if (cells[k] == "r_over_R") cr = static_cast<int>(k);
@@ -394,33 +391,24 @@ RotorAeroModel::RotorAeroModel(RotorAeroParams params) : params_(std::move(param
   area_ = kPi * R * R;
   double sum_c = 0, sum_c3 = 0;
   for (const BladeElementSpec& e : params_.elements) {
-    ElementConst k{};
-    k.r = e.r;
-    k.r_bar = e.r / R;
-    k.dr = e.dr;
-    k.twist = e.twist;
-    k.cos_sweep = std::cos(e.sweep);
-    k.sin_sweep = std::sin(e.sweep);
+    const double r_bar = e.r / R;
     if (e.sweep != 0) any_sweep_ = true;
     if (e.airfoil != params_.elements.front().airfoil) single_airfoil_ = false;
-    k.half_c_dr = 0.5 * e.chord * e.dr;
-    k.lift_factor = 1;
+    double lift_factor = 1;
     if (params_.tip_loss == TipLossKind::kTipFactor)
-      k.lift_factor = std::clamp((params_.tip_factor * R - (e.r - 0.5 * e.dr)) / e.dr, 0.0, 1.0);
-    k.tip_f_coef = 0.5 * params_.n_blades * (1 - k.r_bar) / k.r_bar;
-    k.table = params_.airfoils[e.airfoil].get();
-    elem_.push_back(k);
-    arr_.r.push_back(k.r);
-    arr_.r_bar.push_back(k.r_bar);
-    arr_.r_minus_e.push_back(k.r - params_.hinge_offset);
-    arr_.twist.push_back(k.twist);
-    arr_.cos_sweep.push_back(k.cos_sweep);
-    arr_.sin_sweep.push_back(k.sin_sweep);
-    arr_.half_c_dr.push_back(k.half_c_dr);
-    arr_.lift_factor.push_back(k.lift_factor);
-    arr_.tip_f_coef.push_back(k.tip_f_coef);
+      lift_factor = std::clamp((params_.tip_factor * R - (e.r - 0.5 * e.dr)) / e.dr, 0.0, 1.0);
+    arr_.r.push_back(e.r);
+    arr_.r_bar.push_back(r_bar);
+    arr_.dr.push_back(e.dr);
+    arr_.r_minus_e.push_back(e.r - params_.hinge_offset);
+    arr_.twist.push_back(e.twist);
+    arr_.cos_sweep.push_back(std::cos(e.sweep));
+    arr_.sin_sweep.push_back(std::sin(e.sweep));
+    arr_.half_c_dr.push_back(0.5 * e.chord * e.dr);
+    arr_.lift_factor.push_back(lift_factor);
+    arr_.tip_f_coef.push_back(0.5 * params_.n_blades * (1 - r_bar) / r_bar);
     arr_.chord.push_back(e.chord);
-    arr_.table.push_back(k.table);
+    arr_.table.push_back(params_.airfoils[e.airfoil].get());
     sum_c += e.chord * e.dr;
     sum_c3 += e.chord * e.r * e.r * e.dr;
   }
@@ -438,10 +426,11 @@ double InnerRegionAreaFraction(const RotorAeroModel& model, double r_int) {
   double boundary = std::clamp(r_int, 0.0, R);
   bool any_inside = false, all_inside = true;
   double edge = 0;
-  for (const RotorAeroModel::ElementConst& e : model.element_consts()) {
-    if (e.r < r_int) {
+  const RotorAeroModel::ElementArrays& el = model.element_arrays();
+  for (std::size_t k = 0; k < el.r.size(); ++k) {
+    if (el.r[k] < r_int) {
       any_inside = true;
-      edge = std::max(edge, e.r + 0.5 * e.dr);
+      edge = std::max(edge, el.r[k] + 0.5 * el.dr[k]);
     } else {
       all_inside = false;
     }

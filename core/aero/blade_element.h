@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "core/aero/airfoil_table.h"
+#include "core/math/constants.h"
 
 namespace rotorsweep::aero {
 
@@ -54,7 +55,7 @@ namespace detail {
 inline double FastAtan2(double y, double x) {
   // Written without early returns or if-statements (selects only) so that the element loop
   // vectorises; same values as the branchy form (FastAtan2(0, 0) = 0).
-  constexpr double kPi = 3.14159265358979323846;
+  using rotorsweep::math::kPi;
   const double aax = x < 0 ? -x : x, ay = y < 0 ? -y : y;
   const bool steep = ay > aax;
   const double mx = aax > ay ? aax : ay, mn = aax > ay ? ay : aax;
@@ -143,15 +144,11 @@ class RotorAeroModel {
   /// Thrust-weighted solidity sigma_T = 3 N_b sum(c r^2 dr) / (pi R^4).
   double thrust_weighted_solidity() const { return solidity_t_; }
 
-  struct ElementConst {
-    double r, r_bar, dr, twist, cos_sweep, sin_sweep, half_c_dr, lift_factor, tip_f_coef;
-    const AirfoilTable* table;
-  };
-  const std::vector<ElementConst>& element_consts() const { return elem_; }
-  /// The same per-element constants as parallel arrays (the element loop's layout), plus the
-  /// distance r - e from the flap hinge.
+  /// The per-element constants as parallel arrays (the element loop's layout): radius r, r / R,
+  /// width dr, the distance r - e from the flap hinge, twist, sweep, c dr / 2, the tip-loss lift
+  /// factor and Prandtl coefficient, chord and airfoil table.
   struct ElementArrays {
-    std::vector<double> r, r_bar, r_minus_e, twist, cos_sweep, sin_sweep, half_c_dr, lift_factor, tip_f_coef, chord;
+    std::vector<double> r, r_bar, dr, r_minus_e, twist, cos_sweep, sin_sweep, half_c_dr, lift_factor, tip_f_coef, chord;
     std::vector<const AirfoilTable*> table;
   };
   const ElementArrays& element_arrays() const { return arr_; }
@@ -163,7 +160,6 @@ class RotorAeroModel {
 
  private:
   RotorAeroParams params_;
-  std::vector<ElementConst> elem_;
   ElementArrays arr_;
   std::vector<double> st_cos_, st_sin_;
   double area_ = 0, solidity_ = 0, solidity_t_ = 0;

@@ -6,10 +6,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/math/constants.h"
+
 namespace rotorsweep::aero {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 
 struct Flow {
   double V_T, V, chi;
@@ -340,10 +342,6 @@ Eigen::Vector4d CalcTwoRegionInflowRates(const InflowModel& model, const Eigen::
 Eigen::Vector2d CalcSteadyTwoRegionInflow(const InflowModel& model, const TwoRegionInflowInputs& in) {
   const RegionInputs r = MakeRegionInputs(in);
   return Eigen::Vector2d(CalcSteadyInflow(model, r.outer)[0], CalcSteadyInflow(model, r.inner)[0]);
-}
-
-Eigen::Vector3d CalcFuselageDrag(const FuselageDragModel& model, const Eigen::Vector3d& v_AB, double density) {
-  return -0.5 * density * model.cd_area * v_AB.norm() * v_AB;
 }
 
 }  // namespace rotorsweep::aero

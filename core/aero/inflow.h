@@ -1,5 +1,5 @@
 // Rotor inflow: Pitt-Peters / Peters-HaQuang 3-state dynamic inflow, rotor wind axes, ground
-// effect (Cheeseman-Bennett), rotor-on-rotor interference, and fuselage blunt-body drag.
+// effect (Cheeseman-Bennett) and rotor-on-rotor interference (fuselage drag: core/aero/fuselage_drag.h).
 //
 // Dynamic inflow (Pitt & Peters, Vertica 5, 1981; Peters & HaQuang, JAHS 33(4), 1988; physics.md §2).
 // Induced inflow over the disk, non-dimensional by Omega_ref R, in rotor WIND axes (psi_w = 0 downwind,
@@ -56,7 +56,6 @@
 // BEMT, in the quasi-steady limit): one uniform state inside r_c, where its blades see v_wake on top
 // of it, one outside; each obeys the Pitt-Peters uniform-inflow row with the thrust of its own
 // elements over its own area and its own mass flow (CalcTwoRegionInflowRates).
-// Fuselage drag: F = -1/2 rho C_D A |v| v, v = velocity of the body relative to the air.
 // Nothing here allocates or throws except the Validate()/constructor paths.
 #pragma once
 
@@ -182,11 +181,5 @@ Eigen::Vector2d CalcSteadyTwoRegionInflow(const InflowModel& model, const TwoReg
 
 /// Area fraction of a circle of radius rc covered by an equal circle displaced by d (lens formula).
 double EqualCircleOverlap(double rc, double d);
-
-struct FuselageDragModel {
-  double cd_area = 0.03;  ///< m^2, C_D * A (blunt body, independent of direction)
-};
-/// Drag force on the body, F = -1/2 rho C_D A |v_AB| v_AB (any frame: result in the frame of v).
-Eigen::Vector3d CalcFuselageDrag(const FuselageDragModel& model, const Eigen::Vector3d& v_AB, double density);
 
 }  // namespace rotorsweep::aero

@@ -8,10 +8,9 @@
 #include <string_view>
 #include <vector>
 
-namespace rotorsweep::config {
+#include "core/config/trim.h"
 
-/// Removes leading and trailing blanks (space, tab, CR, LF).
-std::string_view Trim(std::string_view s);
+namespace rotorsweep::config {
 
 /// Joins with a separator.
 std::string Join(const std::vector<std::string>& parts, std::string_view sep);

@@ -11,11 +11,12 @@
 #include <vector>
 
 #include "core/config/text.h"
+#include "core/math/constants.h"
 
 namespace rotorsweep::config {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using rotorsweep::math::kPi;
 
 // How a unit may be combined: affine temperatures only stand alone.
 enum class Affine { kNone, kCelsius, kFahrenheit };

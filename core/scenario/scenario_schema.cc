@@ -4,12 +4,14 @@
 
 #include <cmath>
 
+#include "core/math/constants.h"
+
 namespace rotorsweep::scenario {
 namespace {
 
 using namespace rotorsweep::config;
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 constexpr double kDeg = kPi / 180.0;
 
 Schema Xyz(Dimension dim, const char* what, double x = 0, double y = 0, double z = 0) {

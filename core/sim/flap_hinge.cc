@@ -6,9 +6,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/math/constants.h"
+
 namespace rotorsweep::sim {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 constexpr double kFeatherFraction = 0.01;  // feathering inertia / flap inertia about the CoM
 }  // namespace
 

@@ -168,7 +168,6 @@ static LinearModel LinearizeAt(Simulator& sim, double height_agl, double forward
   const char* axis[3] = {"x", "y", "z"};
   for (int k = 0; k < 3; ++k) coords.push_back({k, -1, fmt::format("p_WB.{} [m]", axis[k])});
   for (int k = 0; k < 3; ++k) coords.push_back({-1, k, fmt::format("theta_B.{} [rad]", axis[k])});
-  for (std::size_t i = 0; i < nr; ++i) (void)i;
   const auto& mb = *m.multibody;
   for (int b = 1; b < mb.num_bodies(); ++b) {
     bool is_rotor = false;

@@ -19,6 +19,7 @@
 #include "core/actuators/motor.h"
 #include "core/actuators/servo.h"
 #include "core/aero/blade_element.h"
+#include "core/aero/fuselage_drag.h"
 #include "core/aero/inflow.h"
 #include "core/environment/atmosphere.h"
 #include "core/environment/contact.h"

@@ -36,6 +36,9 @@ const char* OutcomeName(SimOutcome outcome) {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// |q| - 1 after an advance beyond which the renormalisation is counted (warning
+// quaternion_renormalised).
+constexpr double kQuaternionDriftWarning = 1e-6;
 
 // The model, refused before any workspace is built from it when a part the simulator needs is
 // missing.
@@ -370,13 +373,16 @@ bool Simulator::Impl::CheckEnd(double t, SimStatus& st) {
   return false;
 }
 
-void Simulator::Impl::ProjectState(double /*t*/) {
+void Simulator::Impl::ProjectState(double t) {
   double* x = const_cast<double*>(integrator->state());
   bool changed = false;
   const double qn = std::sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]);
   if (std::abs(qn - 1.0) > 1e-9) {
     for (int k = 3; k < 7; ++k) x[k] /= qn;
     changed = true;
+    // Renormalising a drift of 1e-9 is the routine projection of every tick; a drift beyond
+    // kQuaternionDriftWarning means the integrator's error is large: counted.
+    if (std::abs(qn - 1.0) > kQuaternionDriftWarning && logger) logger->CountWarning(t, warn_quaternion);
   }
   for (std::size_t i = 0; i < model.rotors.size(); ++i) {
     const int sv = data.layout.servo[i];

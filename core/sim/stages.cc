@@ -5,6 +5,7 @@
 #include <limits>
 #include <span>
 
+#include "core/aero/fuselage_drag.h"
 #include "core/math/rotation.h"
 #include "core/sim/flap_hinge.h"
 

@@ -8,10 +8,11 @@
 
 #include "core/aero/airfoil_table.h"
 #include "core/aero/blade_element.h"
+#include "core/math/constants.h"
 
 namespace rotorsweep::aero::testing {
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 constexpr double kDeg = kPi / 180;
 
 inline std::string SourcePath(const std::string& rel) { return std::string(RS_SOURCE_DIR) + "/" + rel; }

@@ -6,10 +6,12 @@
 #include <limits>
 #include <string>
 
+#include "core/math/constants.h"
+
 using rotorsweep::aero::AirfoilTable;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 constexpr double kDeg = kPi / 180;
 const std::string kDir = std::string(RS_SOURCE_DIR) + "/templates/airfoils/";
 

@@ -76,12 +76,12 @@ TEST_CASE("Ideal rotor in hover matches momentum theory (Leishman, Principles of
   // local momentum per annulus, r/R > 0.3, within 2 % (small-angle inflow angle assumed by the
   // ideal-twist solution departs from atan(lambda/r) inboard)
   CalcBladeResolved(model, data, in);
-  const auto& el = model.element_consts();
+  const auto& el = model.element_arrays();
   double worst = 0;
-  for (size_t i = 0; i < el.size(); ++i) {
-    if (el[i].r_bar < 0.3) continue;
+  for (size_t i = 0; i < el.r.size(); ++i) {
+    if (el.r_bar[i] < 0.3) continue;
     const double dT = model.n_blades() * data.element_thrust[i];
-    const double dT_mt = 4 * kPi * rho * el[i].r * vi * vi * el[i].dr;
+    const double dT_mt = 4 * kPi * rho * el.r[i] * vi * vi * el.dr[i];
     worst = std::max(worst, std::abs(dT / dT_mt - 1));
   }
   INFO("worst annulus deviation " << worst);
@@ -278,9 +278,10 @@ TEST_CASE("Yawed flow: radial drag acts along the spanwise flow (Johnson, Rotorc
   CalcBladeResolved(drag, d1, in);
   CHECK(std::abs(d0.loads.force_S.x()) < 1e-9 * d0.loads.thrust);  // lift has no radial part
   double expect = 0;  // sum of k C_d U_R with U_R = -15 (inflow along -x = -e_r)
-  for (const auto& el : drag.element_consts()) {
-    const double UT = 100 * el.r, UP = 0.03 * 100;
-    expect += 1.2 * el.half_c_dr * std::sqrt(UT * UT + UP * UP) * 0.05 * (-15);
+  const auto& el = drag.element_arrays();
+  for (std::size_t i = 0; i < el.r.size(); ++i) {
+    const double UT = 100 * el.r[i], UP = 0.03 * 100;
+    expect += 1.2 * el.half_c_dr[i] * std::sqrt(UT * UT + UP * UP) * 0.05 * (-15);
   }
   CHECK(d1.loads.force_S.x() == Approx(expect).epsilon(1e-9));
 }

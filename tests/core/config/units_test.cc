@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/math/constants.h"
+
 using namespace rotorsweep::config;
 using Catch::Matchers::Contains;
 
@@ -24,7 +26,7 @@ struct StringMaker<Dimension> {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using rotorsweep::math::kPi;
 
 struct Case {
   const char* text;

@@ -15,6 +15,7 @@
 #include "core/multibody/dynamics.h"
 #include "core/sim/flap_hinge.h"
 #include "tests/core/sim/sim_test_support.h"
+#include "core/math/constants.h"
 
 namespace rotorsweep::sim::test {
 namespace {
@@ -22,7 +23,7 @@ namespace {
 using multibody::BodySpec;
 using multibody::JointType;
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 
 struct RigOptions {
   int n_blades = 3;
