@@ -17,6 +17,8 @@
 #include "core/multibody/dynamics.h"
 #include "core/scenario/scenario_schema.h"
 #include "core/sim/contact_step.h"
+#include "core/sim/run_data.h"
+#include "core/sim/sim_signals.h"
 
 namespace rotorsweep::scenario {
 namespace {
@@ -205,6 +207,29 @@ gnc::Segment SegmentFrom(const json& s, double current_height) {
     g.vertical_rate = D(s, "rate");
   }
   return g;
+}
+
+// Every /logging/signals pattern must name a signal of this vehicle: the signal table is the
+// simulator's own (core/sim/sim_signals.h), declared over a workspace of the built model, so a
+// misspelt name is refused at its pointer here instead of failing every run of a campaign.
+void CheckLogSignals(const sim::SimulationModel& m) {
+  sim::RunData data(m);
+  output::SignalTable table;
+  sim::DeclareSignals(m, data, table);
+  std::vector<config::ConfigError> errors;
+  const std::vector<std::string>& patterns = m.settings.log_signals;
+  for (std::size_t k = 0; k < patterns.size(); ++k) {
+    try {
+      (void)table.Select({patterns[k]});
+    } catch (const std::invalid_argument& e) {
+      std::string why = e.what();
+      const std::string prefix = "SignalTable::Select: ";
+      if (why.rfind(prefix, 0) == 0) why.erase(0, prefix.size());
+      errors.push_back({"", fmt::format("/logging/signals/{}", k),
+                        why + "; `rotorsweep sim SCENARIO --list-signals` lists them"});
+    }
+  }
+  if (!errors.empty()) throw config::ConfigErrors(std::move(errors));
 }
 
 }  // namespace
@@ -790,6 +815,7 @@ sim::SimulationModel BuildSimulationModel(const json& sc) {
     nm.altimeter_noise = D(nav, "altimeter_noise");
     nm.vertical_speed_noise = D(nav, "vertical_speed_noise");
   }
+  CheckLogSignals(m);
   return m;
 }
 

@@ -108,7 +108,8 @@ TEST_CASE("the coaxial pair's geometry: the lower rotor in the upper's slipstrea
 }
 
 TEST_CASE("inputs that would fail every run are refused at their pointer: a rotor name that cannot name "
-          "a signal, a duplicate name, a final time the log cannot hold (issue 15 item 6)") {
+          "a signal, a duplicate name, a final time the log cannot hold, a signal that does not exist "
+          "(issue 15 item 6)") {
   auto errors_of = [](const std::vector<std::string>& sets) {
     try {
       LoadScenario({Template("ingenuity_flight59")}, sets);
@@ -127,6 +128,15 @@ TEST_CASE("inputs that would fail every run are refused at their pointer: a roto
   CHECK_THAT(errors_of({"/simulation/final_time=1e30"}), Catch::Contains("/simulation/final_time: 1e+30 s"));
   CHECK_THAT(errors_of({"/simulation/final_time=1e6"}), Catch::Contains("rows: at most 1e+07"));
   CHECK(errors_of({"/simulation/final_time=2000"}) == "no error");
+  // /logging/signals: every pattern must name a signal of this vehicle (rotor signals carry the
+  // rotor's name), with the closest names; a glob that matches is fine.
+  const std::string bad = errors_of({R"(/logging/signals=["body.p_WB","lower.C_TT","upper.*"])"});
+  CHECK_THAT(bad, Catch::Contains("/logging/signals/1: pattern 'lower.C_TT' matches no signal (closest: lower.C_T"));
+  CHECK(bad.find("/logging/signals/0") == std::string::npos);
+  CHECK(bad.find("/logging/signals/2") == std::string::npos);
+  CHECK_THAT(errors_of({"/vehicle/rotors/0/name=bottom", R"(/logging/signals=["lower.C_T"])"}),
+             Catch::Contains("/logging/signals/0: pattern 'lower.C_T' matches no signal (closest: upper.C_T, bottom.C_T"));
+  CHECK(errors_of({R"(/logging/signals=["body.*","lower.C_T"])"}) == "no error");
 }
 
 TEST_CASE("an invalid scenario is refused with file, pointer and rule, all errors at once") {
