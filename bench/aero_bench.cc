@@ -13,11 +13,12 @@
 #include "core/aero/airfoil_table.h"
 #include "core/aero/blade_element.h"
 #include "core/aero/inflow.h"
+#include "core/math/constants.h"
 
 namespace {
 
 using namespace rotorsweep::aero;
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 
 volatile double g_sink = 0;  // keeps the optimiser from removing the work
 

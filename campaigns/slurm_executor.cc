@@ -27,6 +27,7 @@
 #include "campaigns/print_stderr.h"
 #include "campaigns/store.h"
 #include "campaigns/worker.h"
+#include "core/config/trim.h"
 
 extern char** environ;
 
@@ -96,12 +97,7 @@ ProgramResult RunProgram(const std::vector<std::string>& args) {
   return result;
 }
 
-std::string Trim(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
-  std::size_t b = 0;
-  while (b < s.size() && s[b] == ' ') ++b;
-  return s.substr(b);
-}
+std::string Trim(const std::string& s) { return std::string(config::Trim(s)); }
 
 // Single-quoted for bash.
 std::string Quote(const std::string& s) {

@@ -10,6 +10,7 @@
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "core/config/error.h"
+#include "core/math/constants.h"
 #include "core/scenario/build.h"
 #include "core/sim/linearize.h"
 #include "core/sim/simulator.h"
@@ -60,7 +61,7 @@ int Trim(const AnalysisOptions& o) {
     const auto& ch = t.channels[k];
     const bool angle = ch.kind != sim::ChannelKind::kSpeed;
     fmt::print("  {:<10} {:<11} {:>10.4f} {}\n", m.rotors[ch.rotor].name, ChannelName(ch.kind),
-               angle ? t.c[k] * kRadToDeg : t.c[k] * 60 / (2 * M_PI), angle ? "deg" : "rpm");
+               angle ? t.c[k] * kRadToDeg : t.c[k] * 60 / (2 * rotorsweep::math::kPi), angle ? "deg" : "rpm");
   }
   fmt::print("rotors (quasi-steady hover, out of ground effect)\n");
   for (std::size_t i = 0; i < m.rotors.size(); ++i) {

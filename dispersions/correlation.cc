@@ -8,12 +8,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/math/constants.h"
 #include "core/random/random_stream.h"
 
 namespace rotorsweep::dispersions {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 
 void RequireCorrelationMatrix(const Eigen::MatrixXd& c, Eigen::Index k, const char* who) {
   if (c.rows() != k || c.cols() != k) {

@@ -12,6 +12,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "core/math/constants.h"
 #include "core/config/error.h"
 #include "core/config/schema.h"
 #include "core/config/text.h"
@@ -31,7 +32,7 @@ using config::Kind;
 using config::Schema;
 using nlohmann::json;
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Collects every error of a campaign with its pointer.

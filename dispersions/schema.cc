@@ -2,13 +2,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/math/constants.h"
+
 namespace rotorsweep::dispersions {
 namespace {
 
 using namespace rotorsweep::config;
 using nlohmann::json;
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 
 Schema Quantity(const char* what) {
   return Json(std::string(what) + " (in the unit of the target field: SI number or quantity "

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "campaigns/layout/layout.h"
+#include "core/math/constants.h"
 #include "core/output/run_file.h"
 #include "core/output/signals.h"
 
@@ -109,12 +110,12 @@ std::vector<Eigen::Vector2d> WriteSyntheticCampaign(const std::filesystem::path&
       const Eigen::Vector2d end = crashed ? Eigen::Vector2d(land.x() * 0.5, land.y() * 0.5) : land;
       for (int k = 0; k < N; ++k) {
         const double s = static_cast<double>(k) / (N - 1);
-        const double h = 10.0 * std::sin(M_PI * s);  // up and down
+        const double h = 10.0 * std::sin(rotorsweep::math::kPi * s);  // up and down
         p_WB[0] = s * end.x();
         p_WB[1] = s * end.y();
         p_WB[2] = -h;
-        rpy[0] = 0.02 * std::sin(6 * M_PI * s);
-        rpy[1] = 0.03 * std::sin(4 * M_PI * s);
+        rpy[0] = 0.02 * std::sin(6 * rotorsweep::math::kPi * s);
+        rpy[1] = 0.03 * std::sin(4 * rotorsweep::math::kPi * s);
         rpy[2] = 0.1 * s;
         log->Record(s * spec.flight_time);
       }

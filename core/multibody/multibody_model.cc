@@ -1,5 +1,6 @@
 #include "core/multibody/multibody_model.h"
 
+#include "core/math/constants.h"
 #include "core/math/rotation.h"
 
 #include <cmath>
@@ -92,7 +93,7 @@ void PrecomputeLeaf(MultibodyModel::BodyInfo& bi) {
     // its Fourier coefficients exactly.
     constexpr int kN = 5;
     for (int j = 0; j < kN; ++j) {
-      const double x = 2.0 * M_PI * j / kN;
+      const double x = 2.0 * rotorsweep::math::kPi * j / kN;
       const Matrix6d Kx = math::InertiaToParent(PoseAt(bi, x), bi.Ia_leaf);
       bi.K[0] += Kx / kN;
       bi.K[1] += (2.0 / kN) * std::cos(x) * Kx;

@@ -6,6 +6,8 @@
 #include <fmt/core.h>
 #include <limits>
 
+#include "core/math/constants.h"
+
 namespace rotorsweep::sim {
 
 std::vector<ControlChannel> MakeControlChannels(const SimulationModel& model) {
@@ -264,8 +266,8 @@ TrimResult CalcHoverTrim(const SimulationModel& model, double rho, double a) {
     if (r.channels[k].kind != ChannelKind::kCollective) continue;
     margin += r.c_peak[k] < r.channels[k].max
                   ? fmt::format(" (collective {:.1f} deg, thrust falls beyond; {:.3f} at the "
-                                "{:.0f} deg stop)", r.c_peak[k] * 180 / M_PI,
-                                r.limit_thrust_to_weight, r.channels[k].max * 180 / M_PI)
+                                "{:.0f} deg stop)", r.c_peak[k] * 180 / rotorsweep::math::kPi,
+                                r.limit_thrust_to_weight, r.channels[k].max * 180 / rotorsweep::math::kPi)
                   : std::string(" (at the collective stop)");
     break;
   }

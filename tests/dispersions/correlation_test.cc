@@ -5,13 +5,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/math/constants.h"
 #include "dispersions/correlation.h"
 #include "dispersions/samplers.h"
 
 namespace rotorsweep::dispersions {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 
 std::vector<UniformDimension> Dims(int n) {
   std::vector<UniformDimension> d;

@@ -6,13 +6,14 @@
 #include <cmath>
 #include <vector>
 
+#include "core/math/constants.h"
 #include "core/random/random_stream.h"
 #include "dispersions/distributions.h"
 
 namespace rotorsweep::dispersions {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 using D = ScalarDistribution;
 
 double Phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }

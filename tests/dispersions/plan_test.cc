@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/config/schema.h"
+#include "core/math/constants.h"
 #include "core/random/random_stream.h"
 #include "core/scenario/build.h"
 #include "core/scenario/scenario_schema.h"
@@ -24,7 +25,7 @@ namespace rotorsweep::dispersions {
 namespace {
 
 using nlohmann::json;
-constexpr double kPi = 3.14159265358979323846;
+using rotorsweep::math::kPi;
 
 const json& Base() {
   static const json base =

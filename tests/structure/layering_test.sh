@@ -3,7 +3,7 @@
 #   core ← dispersions ← campaigns ← reduce ← cli
 # A folder may include its own headers and those of the layers below it; reduce may use, of
 # campaigns, only the layout library (campaigns/layout/: paths, names, journal reader, atomic
-# writer). tests/ and bench/ may include anything. Prints every include that runs up a layer.
+# writer), and that library itself uses only core. tests/ and bench/ may include anything. Prints every include that runs up a layer.
 # Usage: layering_test.sh REPO
 set -u
 repo=${1:?usage: layering_test.sh REPO}
@@ -11,6 +11,8 @@ cd "$repo" || exit 2
 
 allowed() {  # allowed LAYER INCLUDED_PATH
   case "$1:$2" in
+    layout:core/* | layout:campaigns/layout/*) return 0 ;;
+    layout:*) return 1 ;;
     core:core/*) return 0 ;;
     dispersions:core/* | dispersions:dispersions/*) return 0 ;;
     campaigns:core/* | campaigns:dispersions/* | campaigns:campaigns/*) return 0 ;;
@@ -31,8 +33,10 @@ for layer in core dispersions campaigns reduce cli; do
     [ -n "$inc" ] || continue
     case "$inc" in */*) ;; *) continue ;; esac   # a sibling header of the same folder
     checked=$((checked + 1))
-    if ! allowed "$layer" "$inc"; then
-      echo "$file:$line: $layer includes \"$inc\" (a higher layer, or not campaigns' layout library)"
+    rule=$layer
+    case "$file" in campaigns/layout/*) rule=layout ;; esac   # what reduce links: core only below it
+    if ! allowed "$rule" "$inc"; then
+      echo "$file:$line: $rule includes \"$inc\" (a higher layer, or not campaigns' layout library)"
       bad=$((bad + 1))
     fi
   done < <(grep -rn --include='*.h' --include='*.cc' --include='*.hpp' --include='*.cpp' \

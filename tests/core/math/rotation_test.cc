@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/math/constants.h"
 #include "core/math/rotation.h"
 
 namespace rm = rotorsweep::math;
@@ -38,10 +39,10 @@ TEST_CASE("RPY sign conventions in NED: pitch up raises the nose, roll right low
   REQUIRE((Rp * Eigen::Vector3d::UnitX()).z() < 0.0);  // nose up: negative z_W (up)
   const Eigen::Matrix3d Rr = rm::RotationFromRpy(Eigen::Vector3d(0.2, 0.0, 0.0));
   REQUIRE((Rr * Eigen::Vector3d::UnitY()).z() > 0.0);  // right side down
-  const Eigen::Matrix3d Ry90 = rm::RotationFromRpy(Eigen::Vector3d(0.0, 0.0, M_PI / 2));
+  const Eigen::Matrix3d Ry90 = rm::RotationFromRpy(Eigen::Vector3d(0.0, 0.0, rotorsweep::math::kPi / 2));
   REQUIRE((Ry90 * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm() < 1e-15);  // yaw 90: nose east
   // Gimbal lock returns a valid decomposition of the same rotation.
-  const Eigen::Matrix3d Rg = rm::RotationFromRpy(Eigen::Vector3d(0.3, M_PI / 2, 0.1));
+  const Eigen::Matrix3d Rg = rm::RotationFromRpy(Eigen::Vector3d(0.3, rotorsweep::math::kPi / 2, 0.1));
   REQUIRE((rm::RotationFromRpy(rm::RpyFromRotation(Rg)) - Rg).norm() < 1e-9);
 }
 

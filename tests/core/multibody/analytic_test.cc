@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/math/constants.h"
 #include "tests/core/multibody/test_support.h"
 
 using namespace rotorsweep::multibody;
@@ -155,7 +156,7 @@ TEST_CASE("Revolute pendulum on a heavy supported root: small-oscillation period
   CalcForwardDynamics(model, q, v, rk.tau, rk.F, rk.g_W, rk.data, vd);
   REQUIRE(vd[model.v_start(1)] < 0.0);
 
-  const double T_expected = 2 * M_PI * std::sqrt((Iyy + m * l * l) / (m * g * l)) * (1 + theta0 * theta0 / 16);
+  const double T_expected = 2 * rotorsweep::math::kPi * std::sqrt((Iyy + m * l * l) / (m * g * l)) * (1 + theta0 * theta0 / 16);
   Crossings c;
   const double h = 1e-3;
   for (int step = 1; step * h < 6 * T_expected; ++step) {
@@ -183,7 +184,7 @@ TEST_CASE("Spring-damper revolute joint: damped frequency sqrt(k/I) sqrt(1 - zet
   Eigen::VectorXd q = model.NeutralQ(), v = Eigen::VectorXd::Zero(model.nv());
   q[model.q_start(1)] = q_rest + 0.1;
   const double wn = std::sqrt(k / I), zeta = c / (2 * std::sqrt(k * I));
-  const double T_expected = 2 * M_PI / (wn * std::sqrt(1 - zeta * zeta));
+  const double T_expected = 2 * rotorsweep::math::kPi / (wn * std::sqrt(1 - zeta * zeta));
   Crossings cr;
   std::vector<double> peaks;
   double x_prev2 = 0, x_prev = 0;
@@ -198,7 +199,7 @@ TEST_CASE("Spring-damper revolute joint: damped frequency sqrt(k/I) sqrt(1 - zet
   }
   REQUIRE(peaks.size() >= 4);
   const double delta = std::log(peaks.front() / peaks.back()) / static_cast<double>(peaks.size() - 1);
-  const double delta_expected = 2 * M_PI * zeta / std::sqrt(1 - zeta * zeta);
+  const double delta_expected = 2 * rotorsweep::math::kPi * zeta / std::sqrt(1 - zeta * zeta);
   std::printf("spring joint: period %.7f s (expected %.7f), log decrement %.6f (expected %.6f)\n", cr.MeanPeriod(),
               T_expected, delta, delta_expected);
   REQUIRE(cr.MeanPeriod() == Approx(T_expected).epsilon(1e-5));

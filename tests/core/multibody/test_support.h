@@ -5,6 +5,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/math/constants.h"
 #include "core/math/rotation.h"
 #include "core/multibody/dynamics.h"
 #include "core/multibody/multibody_model.h"
@@ -110,7 +111,7 @@ inline std::vector<BodySpec> RotorcraftTree(bool with_legs_and_flap) {
       b.push_back(fl);
     }
     for (int k = 0; k < 4; ++k) {
-      const double a = M_PI / 4 + k * M_PI / 2;
+      const double a = rotorsweep::math::kPi / 4 + k * rotorsweep::math::kPi / 2;
       BodySpec l;
       l.name = "leg" + std::to_string(k);
       l.parent = 0;

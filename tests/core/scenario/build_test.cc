@@ -9,6 +9,7 @@
 
 #include "core/config/error.h"
 #include "core/config/schema.h"
+#include "core/math/constants.h"
 #include "core/scenario/build.h"
 #include "core/scenario/scenario_schema.h"
 
@@ -65,7 +66,7 @@ TEST_CASE("the settings reach the model: rotor mode, step from the azimuth step,
       {"/simulation/azimuth_step=\"30 deg\"", "/logging/rate=\"25 Hz\"", "/controller/rate=\"500 Hz\""});
   CHECK(s.model.settings.rotor_mode == sim::RotorMode::kBladeResolved);
   const double omega = s.model.rotors[0].nominal_speed;
-  CHECK(s.model.settings.integrator.max_step == Approx((30 * M_PI / 180) / omega));
+  CHECK(s.model.settings.integrator.max_step == Approx((30 * rotorsweep::math::kPi / 180) / omega));
   CHECK(s.model.settings.log_every_ticks == 20);
   const LoadedScenario a = LoadScenario({Template("ingenuity_flight59")},
                                         {"/simulation/rotor_mode=azimuth_averaged", "/simulation/step=0.004"});
