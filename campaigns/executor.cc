@@ -521,6 +521,10 @@ RunReport ClassifyWorkerExit(const RunTask& task, int wait_status, bool timed_ou
       r.disk_full = true;
       r.failure = FailureKind::kInfrastructure;
       break;
+    case kWorkerSoftwareError:
+      r.failure = FailureKind::kCrash;
+      if (r.reason.empty()) r.reason = "the simulation threw (a bug, not a numerical outcome)";
+      break;
     case kWorkerInfrastructure:
     case kWorkerBadCampaign:
     case kWorkerOrphaned:

@@ -2,7 +2,6 @@
 #include "campaigns/worker.h"
 
 #include <sys/prctl.h>
-#include <sysexits.h>
 #include <unistd.h>
 
 #include <fmt/core.h>
@@ -14,6 +13,7 @@
 #include <cstring>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "campaigns/print_stderr.h"
 #include "core/config/loader.h"
@@ -120,13 +120,15 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const CampaignSpec& spec,
   }
   // Run() ends every numerical failure itself (a diverged status, core/sim/numerical_error.h);
   // an exception out of it is a bug in the kernel, not a result: a crash (no file), which the
-  // executors record and retry like a worker killed by a signal. EX_SOFTWARE is outside WorkerExit,
-  // so ClassifyWorkerExit files it as a crash with this reason.
+  // executors record and retry like a worker killed by a signal (kWorkerSoftwareError).
   sim::SimStatus status;
   try {
+    if (inject && FaultRequested("throw", request.run_id, request.attempt)) {
+      throw std::logic_error("thrown on request (ROTORSWEEP_FAULT_INJECT)");
+    }
     status = simulator->Run();
   } catch (const std::exception& e) {
-    result.exit_code = EX_SOFTWARE;
+    result.exit_code = kWorkerSoftwareError;
     result.failure = FailureKind::kCrash;
     result.reason = fmt::format("the simulation threw (a bug, not a numerical outcome): {}", e.what());
     return result;

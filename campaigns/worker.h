@@ -34,6 +34,8 @@ enum WorkerExit : int {
   kWorkerDiskFull = 13,        // no space left on the device (no file)
   kWorkerBadCampaign = 14,     // campaign.json missing, unreadable or changed; run id unknown
   kWorkerOrphaned = 15,        // the supervisor was gone before the run started
+  kWorkerSoftwareError = 70,   // the kernel threw something other than a NumericalError: a bug,
+                               // not a result (no file); a crash, retried (EX_SOFTWARE)
 };
 
 /// The failure taxonomy (journal field "failure", run-file attribute "failure").

@@ -217,7 +217,7 @@ TEST_CASE("A hanging run times out, a crash is retried, a divergence is numerica
   const fs::path campaign = WriteJson(dir / "c.json", j);
   const fs::path out = dir / "out";
   const Result r = Cli({"run", campaign.string(), "--out", out.string(), "--workers", "2", "--launch", launch},
-                       dir.path, {"ROTORSWEEP_FAULT_INJECT=hang:1,crash:2,crash_once:3,diverge:4"});
+                       dir.path, {"ROTORSWEEP_FAULT_INJECT=hang:1,crash:2,crash_once:3,diverge:4,throw:5"});
   CHECK(r.code == 3);
   const auto journal = Journal(out);
   auto failures = [&](long run, const std::string& kind) {
@@ -232,6 +232,16 @@ TEST_CASE("A hanging run times out, a crash is retried, a divergence is numerica
   CHECK(CountEvents(journal, "finished", 3) == 1);
   CHECK(failures(4, "numerical") == 1);
   CHECK(CountEvents(journal, "retried", 4) == 0);
+  // An exception out of the simulator that is not a NumericalError is a bug: a crash, retried,
+  // with the exception's text as the reason — never a "diverged" result (issue 16 item 5).
+  CHECK(failures(5, "crash") == 2);
+  for (const auto& e : journal) {
+    if (e.value("event", "") == "failed" && e.value("run", -1L) == 5) {
+      CHECK_THAT(e.value("reason", ""), Catch::Contains("a bug, not a numerical outcome") &&
+                                            Catch::Contains("thrown on request"));
+    }
+  }
+  CHECK(!fs::exists(out / "runs" / "000005.h5"));
   // The diverged run still has its file, marked numerical; failed runs keep their logs.
   const output::RunFileData diverged = output::ReadRunFile(out / "runs" / "000004.h5");
   CHECK(diverged.attributes.status == "diverged");
@@ -242,10 +252,10 @@ TEST_CASE("A hanging run times out, a crash is retried, a divergence is numerica
   CHECK(fs::exists(out / "logs" / "000004.log"));
   CHECK(!fs::exists(out / "logs" / "000000.log"));
   const Result status = Cli({"status", out.string()}, dir.path);
-  CHECK_THAT(status.out, Catch::Contains("crash 1"));
+  CHECK_THAT(status.out, Catch::Contains("crash 2"));  // runs 2 and 5
   CHECK_THAT(status.out, Catch::Contains("timeout 1"));
   CHECK_THAT(status.out, Catch::Contains("diverged 1"));
-  // Without the faults, resume completes the two missing runs only.
+  // Without the faults, resume completes the three missing runs only.
   const auto diverged_time = fs::last_write_time(out / "runs" / "000004.h5");
   const Result resumed = Cli({"resume", out.string()}, dir.path);
   CHECK(resumed.code == 0);
