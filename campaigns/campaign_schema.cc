@@ -7,7 +7,6 @@
 #include <new>
 
 #include "campaigns/layout/analysis_schema.h"
-#include "campaigns/sha256.h"
 #include "core/scenario/build.h"
 #include "core/scenario/scenario_schema.h"
 #include "dispersions/schema.h"
@@ -86,10 +85,6 @@ std::string EscapePointerToken(const std::string& token) {
 const config::Schema& CampaignSchema() {
   static const config::Schema schema = BuildCampaignSchema();
   return schema;
-}
-
-std::string CampaignHash(const nlohmann::json& normalized_campaign) {
-  return Sha256Hex(normalized_campaign.dump());
 }
 
 PlannedCampaign PlanCampaign(const nlohmann::json& normalized_campaign, const std::string& file) {

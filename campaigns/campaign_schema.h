@@ -7,15 +7,16 @@
 //   validated), dispersions / correlations / correlation_method / sampling / trade (schema
 //   fragments of dispersions/), execution, outputs, analysis (read by reduce).
 //
-// The campaign hash is the SHA-256 of the canonical dump of the normalized campaign
-// (nlohmann::json::dump(): keys sorted, no whitespace, shortest round-trip doubles), so it is the
-// same for every file layout that means the same campaign and changes with any value.
+// The campaign hash is the SHA-256 of the canonical dump of the normalized campaign's run-defining
+// part (everything but analysis and description; campaigns/layout/campaign_hash.h), so it is the
+// same for every file layout that means the same runs and changes with any value that reaches them.
 #include <nlohmann/json.hpp>
 
 #include <string>
 #include <vector>
 
 #include "campaigns/campaign_spec.h"
+#include "campaigns/layout/campaign_hash.h"
 #include "core/config/schema.h"
 #include "dispersions/plan.h"
 
@@ -26,7 +27,7 @@ const config::Schema& CampaignSchema();
 
 struct LoadedCampaign {
   nlohmann::json campaign;   // normalized; /scenario is the resolved scenario, overrides applied
-  std::string hash;          // CampaignHash(campaign)
+  std::string hash;          // CampaignHash(campaign): the run-defining part
   CampaignSpec spec;         // ReadCampaignSpec(campaign)
   dispersions::RunPlan plan; // the run table (MakeRunPlan): validates every dispersion
   std::string file;          // the campaign file's name as given (first of `files`)
@@ -37,9 +38,6 @@ struct PlannedCampaign {
   CampaignSpec spec;
   dispersions::RunPlan plan;
 };
-
-/// SHA-256 hex of campaign.dump().
-std::string CampaignHash(const nlohmann::json& normalized_campaign);
 
 /// Loads `files` (merged in order, includes resolved) with `sets` ("/pointer=value" on the
 /// campaign document), applies /overrides to /scenario, validates against CampaignSchema, builds

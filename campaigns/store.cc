@@ -17,7 +17,7 @@
 #include <functional>
 
 #include "campaigns/layout/atomic_file.h"
-#include "campaigns/sha256.h"
+#include "campaigns/layout/sha256.h"
 #include "core/output/run_file.h"
 #include "core/version.h"
 
@@ -200,7 +200,10 @@ void CheckOwnNames(const fs::path& dir) {
 namespace {
 
 // CheckDirectory; `holding_lock`: this process holds the directory's lock (the check under it).
-bool CheckDirectoryImpl(const fs::path& dir, const std::string& hash, bool holding_lock) {
+// `loaded_campaign`: the campaign being claimed (a directory of the same campaign with a legacy hash
+// continues it), or null.
+bool CheckDirectoryImpl(const fs::path& dir, const std::string& hash, bool holding_lock,
+                        const nlohmann::json* loaded_campaign = nullptr) {
   std::error_code ec;
   const fs::file_status dir_status = fs::status(dir, ec);
   if (!fs::exists(dir_status)) {
@@ -230,7 +233,19 @@ bool CheckDirectoryImpl(const fs::path& dir, const std::string& hash, bool holdi
     const nlohmann::json doc = nlohmann::json::parse(ReadStoreText(frozen), nullptr, false);
     const std::string other = doc.is_object() && doc.contains("hash") && doc["hash"].is_string()
                                   ? doc["hash"].get<std::string>() : std::string("unreadable");
-    if (other != hash) {
+    const bool same_legacy = loaded_campaign != nullptr && other == LegacyCampaignHash(*loaded_campaign);
+    if (other != hash && !same_legacy) {
+      const nlohmann::json* stored = doc.is_object() && doc.contains("campaign") ? &doc["campaign"] : nullptr;
+      if (loaded_campaign != nullptr && stored != nullptr &&
+          IdentifyCampaignHash(other, *stored) == HashKind::kLegacy && CampaignHash(*stored) == hash) {
+        throw StoreError(
+            fmt::format("{} holds this campaign's runs with another analysis or description, but was made "
+                        "before the campaign hash left those out: its run files carry a hash of the whole "
+                        "campaign, so a new analysis cannot be recorded there. Reduce it with its own "
+                        "analysis, or run the campaign into a new --out",
+                        dir.string()),
+            true);
+      }
       throw StoreError(
           fmt::format("{} holds another campaign (hash {}{}, this one {}); choose a new --out "
                       "directory, or `rotorsweep resume {}` to continue that campaign",
@@ -301,11 +316,11 @@ void WritePlanFiles(const fs::path& dir, const dispersions::RunPlan& plan, const
 ClaimedCampaign ClaimCampaignDirectory(const fs::path& dir, const LoadedCampaign& loaded) {
   // Refused before anything is written; then created and locked; then checked again, because
   // another process may have claimed it between the first check and the lock.
-  (void)CheckDirectory(dir, loaded.hash);
+  (void)CheckDirectoryImpl(dir, loaded.hash, false, &loaded.campaign);
   CreateDirectory(dir);
   ClaimedCampaign claimed;
   claimed.lock = std::make_unique<DirectoryLock>(dir);
-  claimed.continued = CheckDirectoryImpl(dir, loaded.hash, true);
+  claimed.continued = CheckDirectoryImpl(dir, loaded.hash, true, &loaded.campaign);
   EnsureSubdirectory(dir, "runs");
   EnsureSubdirectory(dir, "logs");
   if (!claimed.continued) {
@@ -320,6 +335,21 @@ ClaimedCampaign ClaimCampaignDirectory(const fs::path& dir, const LoadedCampaign
     WriteStoreFile(dir / "campaign.json", doc.dump(1) + "\n");
   }
   claimed.frozen = OpenCampaignDirectory(dir);
+  if (claimed.continued && ReductionPart(claimed.frozen.campaign) != ReductionPart(loaded.campaign)) {
+    // Same runs (same hash, and a legacy directory only continues the identical campaign), another
+    // analysis or description: keep every run, record the new reduction part; provenance is kept.
+    nlohmann::json doc = {{"format_version", kCampaignFormatVersion},
+                          {"hash", claimed.frozen.hash},
+                          {"tool_version", claimed.frozen.tool_version},
+                          {"git_revision", claimed.frozen.git_revision},
+                          {"created", claimed.frozen.created},
+                          {"campaign", loaded.campaign}};
+    WriteStoreFile(dir / "campaign.json", doc.dump(1) + "\n");
+    claimed.analysis_updated = nlohmann::json{{"event", "analysis_updated"},
+                                              {"analysis_hash", AnalysisHash(loaded.campaign)},
+                                              {"previous_analysis_hash", AnalysisHash(claimed.frozen.campaign)}};
+    claimed.frozen = OpenCampaignDirectory(dir);
+  }
   return claimed;
 }
 
@@ -352,21 +382,17 @@ FrozenCampaign OpenCampaignDirectory(const fs::path& dir) {
                                  path.string(), read.file.format_version,
                                  kCampaignFormatVersion), true);
   }
+  if (const std::string problem = CampaignHashProblem(read.file.hash, read.file.campaign, path.string());
+      !problem.empty())
+    throw StoreError(problem, true);
   FrozenCampaign frozen;
   frozen.dir = dir;
+  frozen.legacy_hash = IdentifyCampaignHash(read.file.hash, read.file.campaign) == HashKind::kLegacy;
   frozen.campaign = std::move(read.file.campaign);
   frozen.hash = std::move(read.file.hash);
   frozen.tool_version = std::move(read.file.tool_version);
   frozen.git_revision = std::move(read.file.git_revision);
   frozen.created = std::move(read.file.created);
-  const std::string actual = CampaignHash(frozen.campaign);
-  if (actual != frozen.hash) {
-    throw StoreError(fmt::format("{}: the campaign was changed after it was frozen (stored hash "
-                                 "{}, content {}); a changed campaign needs a new output "
-                                 "directory: `rotorsweep run CAMPAIGN --out NEW`",
-                                 path.string(), frozen.hash.substr(0, 12), actual.substr(0, 12)),
-                     true);
-  }
   return frozen;
 }
 

@@ -38,6 +38,8 @@ namespace rotorsweep::campaigns {
 
 inline constexpr int kCampaignFormatVersion = 1;
 
+// CampaignHash (the run-defining part), LegacyCampaignHash: campaigns/layout/campaign_hash.h.
+
 class StoreError : public std::runtime_error {
  public:
   StoreError(const std::string& message, bool bad_input)
@@ -54,7 +56,8 @@ class StoreError : public std::runtime_error {
 struct FrozenCampaign {
   std::filesystem::path dir;
   nlohmann::json campaign;  // normalized
-  std::string hash;
+  std::string hash;           // in every run file: CampaignHash, or LegacyCampaignHash (legacy_hash)
+  bool legacy_hash = false;   // made before the hash left out analysis and description
   std::string tool_version, git_revision, created;
 
   std::filesystem::path RunPath(std::int64_t run_id) const { return CampaignPaths{dir}.Run(run_id); }
@@ -82,8 +85,9 @@ void CheckOwnNames(const std::filesystem::path& dir);
 void WritePlanFiles(const std::filesystem::path& dir, const dispersions::RunPlan& plan,
                     const std::string& hash);
 
-/// Reads OUT/campaign.json and checks that the stored hash matches its content. Throws StoreError
-/// (bad_input) if it is missing, unreadable or changed since it was frozen.
+/// Reads OUT/campaign.json and checks that the stored hash is a hash of its content (either
+/// definition, campaign_hash.h): only analysis and description may have changed since it was
+/// frozen. Throws StoreError (bad_input) if it is missing, unreadable or its runs' part changed.
 FrozenCampaign OpenCampaignDirectory(const std::filesystem::path& dir);
 
 struct RunScan {
@@ -149,6 +153,11 @@ struct ClaimedCampaign {
   FrozenCampaign frozen;
   std::unique_ptr<DirectoryLock> lock;
   bool continued = false;  // the directory held this campaign already
+  // Set when the directory held this campaign's runs with another analysis or description:
+  // campaign.json was rewritten with the new ones (every run kept); the journal event to record it
+  // ({"event": "analysis_updated", "analysis_hash", "previous_analysis_hash": AnalysisHash}), which
+  // the supervisor, the journal's one writer, appends before campaign_started.
+  std::optional<nlohmann::json> analysis_updated;
 };
 
 /// Claims `dir` for `loaded` atomically with respect to every other rotorsweep process: checks it
@@ -156,7 +165,11 @@ struct ClaimedCampaign {
 /// under the lock, and only then writes campaign.json, plan.csv and plan.json (unique temporary
 /// names opened O_EXCL|O_NOFOLLOW, fsync, rename). Of two processes claiming one directory exactly
 /// one wins; the other gets StoreError (bad_input): another process holds it, or it holds another
-/// campaign.
+/// campaign. A directory that holds the same runs (same hash) with another analysis or
+/// description keeps them: campaign.json is rewritten atomically, under the lock, with the analysis
+/// and description of `loaded` (ClaimedCampaign::analysis_updated). A directory made before the
+/// hash left them out (legacy_hash) continues the identical campaign only; another analysis there
+/// is refused (StoreError, bad_input) naming the fix.
 ClaimedCampaign ClaimCampaignDirectory(const std::filesystem::path& dir, const LoadedCampaign& loaded);
 
 /// Claims an existing campaign directory (resume): opens campaign.json, takes the lock, checks it

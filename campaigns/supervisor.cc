@@ -14,7 +14,7 @@
 #include <set>
 
 #include "campaigns/print_stderr.h"
-#include "campaigns/sha256.h"
+#include "campaigns/layout/sha256.h"
 
 namespace rotorsweep::campaigns {
 namespace fs = std::filesystem;
@@ -249,7 +249,7 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const CampaignSpec& spec,
   CampaignQueue queue(frozen, journal, totals, to_run, execution.retries, execution.retry_on, live,
                       options.plain_interval);
   {
-    std::vector<nlohmann::json> events;
+    std::vector<nlohmann::json> events = options.events_before_start;
     events.push_back({{"event", "campaign_started"}, {"runs", totals.runs}, {"to_run", totals.to_run},
                       {"workers", totals.workers}, {"backend", options.backend},
                       {"resumed", options.resumed}, {"pid", ::getpid()}});

@@ -4,7 +4,8 @@
 // (up to execution.retries further attempts; physical outcomes and numerical failures never),
 // writes the journal (the only writer), prints progress, handles Ctrl-C and a full disk.
 //
-// Journal events (docs/dev/campaign-contract.md): campaign_started {runs, to_run, workers, backend,
+// Journal events (docs/dev/campaign-contract.md): analysis_updated {analysis_hash,
+// previous_analysis_hash} (given by the caller: SuperviseOptions::events_before_start), campaign_started {runs, to_run, workers, backend,
 // resumed}, queued (one per run to do), started {run, attempt, worker}, finished {run, attempt,
 // status, wall, worker[, failure: physical]}, failed {run, attempt, failure, reason, status?, wall},
 // retried {run, attempt (the next one)}, campaign_stopped {reason: complete | interrupted |
@@ -15,6 +16,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "campaigns/executor.h"
 #include "campaigns/executor_factory.h"
@@ -37,6 +39,8 @@ struct SuperviseOptions {
   // The directory's lock when the caller holds it already (ClaimCampaignDirectory); null: Supervise
   // takes it itself.
   const DirectoryLock* lock = nullptr;
+  // Events journaled just before campaign_started (ClaimedCampaign::analysis_updated).
+  std::vector<nlohmann::json> events_before_start;
   int progress = -1;             // 1 live line (TTY), 0 plain lines, -1 decide by isatty(stderr)
   double plain_interval = 5.0;   // s between plain progress lines
 };

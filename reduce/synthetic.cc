@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "campaigns/layout/campaign_hash.h"
 #include "campaigns/layout/layout.h"
 #include "core/output/run_file.h"
 #include "core/output/signals.h"
@@ -18,20 +19,23 @@ std::vector<Eigen::Vector2d> WriteSyntheticCampaign(const std::filesystem::path&
   using Json = nlohmann::json;
   const campaigns::CampaignPaths paths{dir};
   fs::create_directories(paths.RunsDir());
-  const std::string hash = spec.hash.empty() ? fmt::format("synthetic{:016x}", spec.seed) : spec.hash;
   auto contains = [](const std::vector<std::int64_t>& v, std::int64_t id) {
     return std::find(v.begin(), v.end(), id) != v.end();
   };
+  // The campaign hash as `run` computes it (campaigns/layout/campaign_hash.h), so reduce's check
+  // of campaign.json passes; `spec.hash` tells two synthetic campaigns apart.
+  const Json campaign{{"description", "synthetic campaign (reduce/synthetic.h)"},
+                      {"synthetic", spec.hash.empty() ? fmt::format("seed {}", spec.seed) : spec.hash},
+                      {"sampling", {{"method", "monte_carlo"}, {"runs", spec.runs}, {"seed", spec.seed}}},
+                      {"analysis", spec.analysis}};
+  const std::string hash = campaigns::CampaignHash(campaign);
   {
     Json cj{{"format_version", 1},
             {"hash", hash},
             {"tool_version", "synthetic"},
             {"git_revision", "synthetic"},
             {"created", "2026-01-01T00:00:00Z"},
-            {"campaign",
-             {{"description", "synthetic campaign (reduce/synthetic.h)"},
-              {"sampling", {{"method", "monte_carlo"}, {"runs", spec.runs}, {"seed", spec.seed}}},
-              {"analysis", spec.analysis}}}};
+            {"campaign", campaign}};
     std::ofstream(paths.CampaignFile()) << cj.dump(2);
   }
   Json inputs = Json::array({{{"name", "environment.wind.speed"}, {"pointer", "/environment/wind/speed"},

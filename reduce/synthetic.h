@@ -27,7 +27,7 @@ struct SyntheticCampaignSpec {
   std::vector<std::int64_t> journal_failed;  // no file; the journal says failed (timeout)
   std::vector<std::int64_t> missing;   // no file, no journal entry
   nlohmann::json analysis = nlohmann::json::object();  // /campaign/analysis
-  std::string hash = "";               // "" -> derived from seed
+  std::string hash = "";               // tells campaigns apart (its hash: CampaignHash); "" -> the seed
   int deflate_level = 0;
 };
 

@@ -4,7 +4,7 @@
 // One copy, linked by campaigns (which writes the directory) and reduce (which reads it).
 //
 //   OUT/campaign.json   frozen campaign: {"format_version", "hash", "tool_version", "git_revision",
-//                       "created", "campaign"}
+//                       "created", "campaign"} (the hash: campaign_hash.h)
 //   OUT/plan.csv        header run_id,cell,seed,<inputs...>; one row per run (RFC 4180 quoting)
 //   OUT/plan.json       {"runs", "cells", "inputs", "cell_values"}
 //   OUT/journal.jsonl   one JSON object a line; a torn last line is skipped by the reader
@@ -74,9 +74,10 @@ std::string ReadTextNoFollow(const std::filesystem::path& path);
 /// The content of campaign.json, as frozen by `run`.
 struct CampaignFile {
   int format_version = 0;        // 0 when absent or not a number
-  std::string hash;
+  std::string hash;              // of the run-defining part (campaign_hash.h)
   std::string tool_version, git_revision, created;  // "" when absent or not a string
-  nlohmann::json campaign;       // the normalized campaign (not checked against the hash here)
+  nlohmann::json campaign;       // the normalized campaign (not checked against the hash here:
+                                 // CampaignHashProblem, campaign_hash.h)
 };
 
 struct CampaignFileRead {

@@ -3,7 +3,7 @@
 
 #include "campaigns/campaign_schema.h"
 #include "campaigns/layout/analysis_schema.h"
-#include "campaigns/sha256.h"
+#include "campaigns/layout/sha256.h"
 #include "campaign_fixture.h"
 #include "core/config/error.h"
 
@@ -55,6 +55,31 @@ TEST_CASE("The campaign hash depends on meaning, not on layout, and changes with
   CHECK(a.hash == b.hash);
   const auto c = LoadCampaign({(dir / "b.json").string()}, {"/sampling/seed=8"});
   CHECK(c.hash != a.hash);
+}
+
+TEST_CASE("The campaign hash covers what defines the runs: not analysis, not description") {
+  TempDir dir("hash_parts");
+  const nlohmann::json j = TinyCampaign(3, 2.0);
+  const auto a = LoadCampaign({WriteJson(dir / "a.json", j).string()});
+  const auto b = LoadCampaign({(dir / "a.json").string()},
+                              {"/analysis/confidence=0.5", "/description=\"another title\""});
+  CHECK(b.hash == a.hash);
+  CHECK(AnalysisHash(b.campaign) != AnalysisHash(a.campaign));
+  CHECK(b.campaign != a.campaign);
+  CHECK(RunDefiningPart(b.campaign) == RunDefiningPart(a.campaign));
+  CHECK(ReductionPart(a.campaign).size() == 2);  // analysis and description
+  // Every other section is run-defining: a change of outputs or execution is another campaign.
+  for (const char* set : {"/outputs/timeseries=\"none\"", "/execution/retries=0", "/sampling/runs=4"}) {
+    INFO(set);
+    CHECK(LoadCampaign({(dir / "a.json").string()}, {set}).hash != a.hash);
+  }
+  // The definition before the split (the whole campaign) is told apart.
+  CHECK(IdentifyCampaignHash(a.hash, a.campaign) == HashKind::kCurrent);
+  CHECK(IdentifyCampaignHash(LegacyCampaignHash(a.campaign), a.campaign) == HashKind::kLegacy);
+  CHECK(IdentifyCampaignHash(a.hash, b.campaign) == HashKind::kCurrent);
+  CHECK(IdentifyCampaignHash(LegacyCampaignHash(a.campaign), b.campaign) == HashKind::kMismatch);
+  CHECK(CampaignHashProblem("0123", a.campaign, "x/campaign.json").find("x/campaign.json: the campaign was changed after it was frozen") == 0);
+  CHECK(CampaignHashProblem(a.hash, b.campaign, "x").empty());
 }
 
 TEST_CASE("An override pointer that names no scenario field is refused at /overrides/<pointer>") {

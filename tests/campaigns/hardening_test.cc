@@ -328,7 +328,8 @@ TEST_CASE("reduce refuses a campaign.json edited after it was frozen, as status 
   const fs::path out = dir / "camp";
   REQUIRE(Cli({"run", a.string(), "--out", out.string()}, dir.path).code == 0);
   nlohmann::json frozen = nlohmann::json::parse(Slurp(out / "campaign.json"));
-  frozen["campaign"]["analysis"]["confidence"] = 0.5;
+  // A run-defining value (the analysis may change: analysis_test.cc).
+  frozen["campaign"]["sampling"]["seed"] = 8;
   WriteJson(out / "campaign.json", frozen);
   for (const char* command : {"reduce", "report", "status", "resume"}) {
     INFO(command);

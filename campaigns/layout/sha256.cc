@@ -1,4 +1,4 @@
-#include "campaigns/sha256.h"
+#include "campaigns/layout/sha256.h"
 
 #include <fcntl.h>
 #include <openssl/evp.h>
