@@ -16,6 +16,7 @@
 #include "campaigns/store.h"
 #include "campaigns/supervisor.h"
 #include "campaigns/worker.h"
+#include "cli/analysis_validation.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "core/config/error.h"
@@ -115,6 +116,7 @@ int Supervise(const campaigns::ClaimedCampaign& claimed, const campaigns::Campai
   }
   if (so.backend == "mpi") so.make_executor = options.mpi_executor;
   so.resumed = resumed;
+  if (claimed.analysis_updated) so.events_before_start.push_back(*claimed.analysis_updated);
   so.launch = options.launch;
   so.progress = options.progress == "live" ? 1 : options.progress == "plain" ? 0 : -1;
   const campaigns::CampaignTotals t = campaigns::Supervise(frozen, spec, plan, so);
@@ -222,10 +224,17 @@ int RunCampaign(const CampaignOptions& options) {
     if (options.dir.empty()) throw std::invalid_argument("--out DIR is required");
     EnterMpiIfAsked(options);
     const campaigns::LoadedCampaign loaded = campaigns::LoadCampaign(options.files, options.sets);
+    // The whole campaign is checked before the directory is claimed: analysis included.
+    ValidateCampaignAnalysis(loaded.campaign, loaded.file, fs::absolute(loaded.file).parent_path());
     CheckBackendOptions(options, options.dir, false);
     const campaigns::ClaimedCampaign claimed = campaigns::ClaimCampaignDirectory(options.dir, loaded);
     if (claimed.continued)
       campaigns::PrintStderr("rotorsweep run: {} holds this campaign; continuing it\n", options.dir);
+    if (claimed.analysis_updated) {
+      fmt::print("analysis   {} holds these runs with another analysis or description: the new ones "
+                 "are recorded in campaign.json (journal: analysis_updated); every run is kept\n",
+                 options.dir);
+    }
     return Supervise(claimed, loaded.spec, loaded.plan, options, claimed.continued);
   });
 }
@@ -233,6 +242,12 @@ int RunCampaign(const CampaignOptions& options) {
 int Resume(const CampaignOptions& options) {
   return Guarded("resume", [&] {
     EnterMpiIfAsked(options);
+    {
+      // The stored analysis (editable in campaign.json) is checked before anything is claimed.
+      const campaigns::FrozenCampaign frozen = campaigns::OpenCampaignDirectory(options.dir);
+      ValidateCampaignAnalysis(frozen.campaign, campaigns::CampaignPaths{frozen.dir}.CampaignFile().string(),
+                               frozen.dir);
+    }
     CheckBackendOptions(options, options.dir, true);
     const campaigns::ClaimedCampaign claimed = campaigns::ReclaimCampaignDirectory(options.dir);
     const campaigns::PlannedCampaign planned = campaigns::PlanCampaign(

@@ -2,11 +2,13 @@
 #include <fmt/core.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
 #include "campaigns/campaign_schema.h"
 #include "campaigns/print_stderr.h"
+#include "cli/analysis_validation.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "core/config/loader.h"
@@ -43,7 +45,9 @@ bool LoadAndValidate(const ConfigOptions& options, nlohmann::json& normalized) {
       kind = LooksLikeCampaign(doc.value) ? ConfigKind::kCampaign : ConfigKind::kScenario;
     if (kind == ConfigKind::kCampaign) {
       // Overrides applied to the scenario, dispersions resolved: the same checks as `run`.
-      normalized = campaigns::LoadCampaign(options.files, options.sets).campaign;
+      const campaigns::LoadedCampaign loaded = campaigns::LoadCampaign(options.files, options.sets);
+      ValidateCampaignAnalysis(loaded.campaign, loaded.file, std::filesystem::absolute(loaded.file).parent_path());
+      normalized = loaded.campaign;
       return true;
     }
     normalized = config::ValidateOrThrow(*SchemaFor(kind), doc);

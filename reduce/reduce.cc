@@ -18,8 +18,10 @@
 #include <set>
 #include <sstream>
 
+#include "campaigns/layout/campaign_hash.h"
 #include "campaigns/layout/layout.h"
 #include "core/output/run_file.h"
+#include "reduce/analysis_check.h"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -67,6 +69,11 @@ CampaignInfo LoadCampaign(const fs::path& dir, std::vector<std::string>& warning
     throw NotACampaignError(fmt::format("{}: not valid JSON ({})", cj.string(), read.error));
   if (read.status != Status::kOk || !read.file.campaign.is_object())
     throw NotACampaignError(fmt::format("{}: not a campaign file (needs \"hash\" and \"campaign\")", cj.string()));
+  // Reduce only what the campaign froze: the stored hash must still be a hash of the run-defining
+  // part (an edited campaign is refused, as status and resume refuse it).
+  if (const std::string problem = campaigns::CampaignHashProblem(read.file.hash, read.file.campaign, cj.string());
+      !problem.empty())
+    throw std::invalid_argument(problem);
   info.hash = std::move(read.file.hash);
   info.tool_version = std::move(read.file.tool_version);
   info.git_revision = std::move(read.file.git_revision);
@@ -258,6 +265,13 @@ void ForkedFor(std::size_t n, int workers, Process&& process, ToJson&& to_json, 
   if (!error.empty()) throw std::runtime_error("reduce: " + error);
 }
 
+// Whether some row of the table is a done run (the first `n` rows).
+bool AnyDone(const SummaryTable& table, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (table.rows[i].state == RunState::kDone) return true;
+  return false;
+}
+
 }  // namespace
 
 const char* ToString(RunState s) {
@@ -290,6 +304,10 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
   res.info = LoadCampaign(dir, res.warnings);
   const Json analysis_json =
       res.info.campaign.contains("analysis") ? res.info.campaign["analysis"] : Json::object();
+  // The analysis as `run` checks it (the stored one may have been edited since): file, pointer, rule.
+  const std::string campaign_file = paths.CampaignFile().string();
+  if (auto errors = CheckAnalysis(analysis_json, nullptr, dir, campaign_file); !errors.empty())
+    throw config::ConfigErrors(std::move(errors));
   res.analysis = AnalysisOptions::FromJson(analysis_json, dir);
   const AnalysisOptions& an = res.analysis;
 
@@ -483,20 +501,31 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
       if (it->pointer.empty()) it->pointer = v.pointer;
     }
   }
-  table.derived = {{kDerivedNorth, "m", "", "derived"},
-                   {kDerivedEast, "m", "", "derived"},
-                   {kDerivedMargin, "m", "", "derived"},
-                   {kDerivedClearance, "m", "", "derived"},
-                   {kDerivedClearanceTime, "s", "", "derived"}};
+  // The derived columns, from the one table of derived metrics (the booleans are no columns); the
+  // code below fills them by index in this order.
+  for (const DerivedMetric& d : DerivedMetrics())
+    if (!d.boolean) table.derived.push_back({d.name, d.unit, "", "derived"});
+  // Requirements against the metrics the runs carry, with the units the runs wrote.
+  if (AnyDone(table, n)) {
+    SummaryMetricUnits units;
+    for (const Column& c : table.metrics) units.emplace(c.name, c.unit);
+    if (auto errors = CheckAnalysis(analysis_json, &units, dir, campaign_file); !errors.empty())
+      throw config::ConfigErrors(std::move(errors));
+  }
 
   for (std::size_t i = 0; i < n; ++i) {
     RunRow& row = table.rows[i];
     const RawRun& raw = raws[i];
-    row.inputs = plan_inputs[i];
-    row.inputs.resize(table.inputs.size(), NAN);
-    for (std::size_t c = 0; c < table.inputs.size(); ++c)
-      if (auto it = raw.inputs.find(table.inputs[c].name); it != raw.inputs.end() && !std::isfinite(row.inputs[c]))
-        row.inputs[c] = it->second.value;
+    // A run's inputs are the values that reached its model, as its own file records them
+    // (/inputs); plan.csv only stands in for runs without a file (failed, missing, skipped).
+    if (row.state == RunState::kDone) {
+      row.inputs.assign(table.inputs.size(), NAN);
+      for (std::size_t c = 0; c < table.inputs.size(); ++c)
+        if (auto it = raw.inputs.find(table.inputs[c].name); it != raw.inputs.end()) row.inputs[c] = it->second.value;
+    } else {
+      row.inputs = plan_inputs[i];
+      row.inputs.resize(table.inputs.size(), NAN);
+    }
     if (!res.info.has_plan_csv && std::isfinite(raw.trade_cell)) row.cell = static_cast<std::int64_t>(raw.trade_cell);
     row.metrics.assign(table.metrics.size(), NAN);
     for (std::size_t c = 0; c < table.metrics.size(); ++c)

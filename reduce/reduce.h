@@ -17,9 +17,15 @@
 // Nothing in OUT is modified except summary.h5, summary.csv and report/ (written by WriteSummary and
 // WriteReport through temporary names and renames).
 //
-// Throws NotACampaignError (a std::invalid_argument) when OUT has no readable campaign.json, and
-// std::invalid_argument for a bad analysis section (self-intersecting airfield, negative envelope
-// radius, unknown requirement kind, ...), with the JSON path in the message.
+// A done run's inputs are those its own file records (/inputs: the values that reached its model);
+// plan.csv stands in only for runs without a file.
+//
+// Throws NotACampaignError (a std::invalid_argument) when OUT has no readable campaign.json,
+// std::invalid_argument when campaign.json's stored hash is no hash of its content (its run-defining
+// part was edited: campaigns/layout/campaign_hash.h), and config::ConfigErrors (a
+// std::invalid_argument) for a bad analysis section — checked by CheckAnalysis
+// (reduce/analysis_check.h) before any run is read and again against the metrics and units the
+// runs carry — each error naming campaign.json, the pointer under /analysis and the rule.
 #include <Eigen/Dense>
 #include <cstdint>
 #include <filesystem>

@@ -8,6 +8,8 @@
 #include <map>
 
 #include "campaigns/layout/analysis_schema.h"
+#include "campaigns/layout/layout.h"
+#include "core/config/error.h"
 #include "core/output/run_file.h"
 #include "reduce/reduce.h"
 #include "reduce/stats.h"
@@ -303,6 +305,92 @@ TEST_CASE("bad input: not a campaign, foreign and corrupt run files, bad polygon
   spec.analysis = {{"airfield", {{"vertices", {{0, 0}, {1, 1}, {1, 0}, {0, 1}}}}}};
   WriteSyntheticCampaign(bad, spec);
   CHECK_THROWS_AS(Reduce(bad), std::invalid_argument);
+}
+
+TEST_CASE("Reduce refuses a campaign.json whose runs' part was edited, and uses an edited analysis", "[campaign][bad]") {
+  SyntheticCampaignSpec spec;
+  spec.runs = 12;
+  spec.analysis = {{"requirements", {{{"name", "soft"}, {"metric", "touchdown_vertical_speed"}, {"kind", "max"},
+                                      {"threshold", "5 m/s"}}}}};
+  const fs::path dir = Fresh("edited_campaign");
+  WriteSyntheticCampaign(dir, spec);
+  REQUIRE(Reduce(dir).requirement_failed == false);
+  const fs::path file = dir / "campaign.json";
+  Json frozen = Json::parse(std::ifstream(file));
+  // The analysis is not part of the hash: an edit is used.
+  frozen["campaign"]["analysis"]["requirements"][0]["threshold"] = "0.1 m/s";
+  std::ofstream(file) << frozen.dump(1);
+  CHECK(Reduce(dir).requirement_failed == true);
+  // What defines the runs is: an edit is refused, naming the file.
+  frozen["campaign"]["sampling"]["seed"] = 99;
+  std::ofstream(file) << frozen.dump(1);
+  CHECK_THROWS_WITH(Reduce(dir), Catch::Contains(file.string() + ": the campaign was changed after it was frozen"));
+  CHECK(!fs::exists(dir / "summary.csv"));
+}
+
+TEST_CASE("Reduce checks the stored analysis against the runs' own metrics and units, naming file and pointer", "[campaign][bad]") {
+  SyntheticCampaignSpec spec;
+  spec.runs = 6;
+  const fs::path dir = Fresh("analysis_units");
+  const std::string file = (dir / "campaign.json").string();
+  auto error_of = [&](const Json& requirement) {
+    spec.analysis = {{"requirements", {requirement}}};
+    fs::remove_all(dir);
+    WriteSyntheticCampaign(dir, spec);
+    try {
+      (void)Reduce(dir);
+    } catch (const rotorsweep::config::ConfigErrors& e) {
+      REQUIRE(e.errors().size() == 1);
+      CHECK(e.errors()[0].file == file);
+      return e.errors()[0].pointer + ": " + e.errors()[0].message;
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(error_of({{"name", "q"}, {"metric", "touchdown_vertical_speed"}, {"kind", "max"}, {"threshold", "1 kg"}}),
+             Catch::StartsWith("/analysis/requirements/0/threshold: \"1 kg\" is a mass (kg), but metric "
+                               "touchdown_vertical_speed is a velocity (m/s)"));
+  CHECK_THAT(error_of({{"name", "q"}, {"metric", "touchdown_vertical_sped"}, {"kind", "max"}, {"threshold", 1.0}}),
+             Catch::StartsWith("/analysis/requirements/0/metric: \"touchdown_vertical_sped\" is no summary metric"));
+  CHECK_THAT(error_of({{"name", "q"}, {"metric", "landing_distance"}, {"kind", "max"}}),
+             Catch::StartsWith("/analysis/requirements/0/threshold: missing: metric landing_distance needs a threshold"));
+  CHECK(error_of({{"name", "q"}, {"metric", "landing_distance"}, {"kind", "max"}, {"threshold", "300 cm"}}) == "no error");
+}
+
+TEST_CASE("A done run's inputs come from its own file; plan.csv stands in only for runs without one", "[campaign]") {
+  SyntheticCampaignSpec spec;
+  spec.runs = 8;
+  spec.journal_failed = {5};
+  const fs::path dir = Fresh("plan_edit");
+  WriteSyntheticCampaign(dir, spec);
+  // plan.csv's wind speed of runs 2 (done) and 5 (failed, no file) set to 99.
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(dir / "plan.csv");
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  for (int id : {2, 5}) {
+    auto f = rotorsweep::campaigns::SplitCsvLine(lines.at(id + 1));
+    REQUIRE(f.at(0) == std::to_string(id));
+    f.at(3) = "99";
+    std::string l;
+    for (std::size_t i = 0; i < f.size(); ++i) l += (i ? "," : "") + f[i];
+    lines.at(id + 1) = l;
+  }
+  {
+    std::ofstream out(dir / "plan.csv");
+    for (const auto& l : lines) out << l << "\n";
+  }
+  const ReduceResult r = Reduce(dir);
+  int col = -1;
+  for (std::size_t c = 0; c < r.table.inputs.size(); ++c)
+    if (r.table.inputs[c].name == "environment.wind.speed") col = static_cast<int>(c);
+  REQUIRE(col >= 0);
+  const double in_file = rotorsweep::output::RunFileReader(dir / "runs" / "000002.h5").ReadInputs().at("environment.wind.speed").value;
+  CHECK(r.table.rows[2].state == RunState::kDone);
+  CHECK(r.table.rows[2].inputs[col] == in_file);
+  CHECK(r.table.rows[2].inputs[col] != 99.0);
+  CHECK(r.table.rows[5].state == RunState::kFailed);
+  CHECK(r.table.rows[5].inputs[col] == 99.0);  // no file: the plan is all there is
 }
 
 TEST_CASE("analysis fields left out take the campaign schema's defaults, none of reduce's own", "[campaign]") {
