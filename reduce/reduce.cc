@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 
+#include "campaigns/layout/atomic_file.h"
 #include "campaigns/layout/campaign_hash.h"
 #include "campaigns/layout/layout.h"
 #include "core/output/run_file.h"
@@ -122,18 +123,18 @@ void ReadTrajectory(const output::RunFileReader& r, RawRun& raw) {
   if (raw.time.size() != static_cast<std::size_t>(p.rows)) raw.time.clear(), raw.p_WB.clear(), raw.rpy.clear();
 }
 
+// Through the campaign's atomic writer (a unique O_EXCL|O_NOFOLLOW temporary: a link planted in
+// the report folder is never written through), without the fsyncs: the tracks are derived output
+// that `report` writes again.
 void WriteTrajectoryCsv(const fs::path& file, const RawRun& raw) {
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << "time_s,north_m,east_m,down_m,roll_rad,pitch_rad,yaw_rad\n";
-    for (std::size_t k = 0; k < raw.time.size(); ++k)
-      out << fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", raw.time[k], raw.p_WB[3 * k],
-                         raw.p_WB[3 * k + 1], raw.p_WB[3 * k + 2], raw.rpy[3 * k], raw.rpy[3 * k + 1],
-                         raw.rpy[3 * k + 2]);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, file);
+  std::string text = "time_s,north_m,east_m,down_m,roll_rad,pitch_rad,yaw_rad\n";
+  for (std::size_t k = 0; k < raw.time.size(); ++k)
+    text += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", raw.time[k], raw.p_WB[3 * k],
+                        raw.p_WB[3 * k + 1], raw.p_WB[3 * k + 2], raw.rpy[3 * k], raw.rpy[3 * k + 1],
+                        raw.rpy[3 * k + 2]);
+  campaigns::AtomicFile out(file);
+  out.Write(text);
+  out.Commit(campaigns::AtomicFile::Sync::kAtomicOnly);
 }
 
 Json Vec3(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }

@@ -61,10 +61,11 @@ void AtomicFile::Write(std::string_view text) {
 
 std::string AtomicFile::FdPath() const { return fmt::format("/proc/self/fd/{}", fd_); }
 
-void AtomicFile::Commit() {
+void AtomicFile::Commit(Sync sync) {
   if (fd_ < 0) throw LayoutError(fmt::format("cannot write {}: already discarded", tmp_.string()));
+  const bool durable = sync == Sync::kDurable;
   int err = 0;
-  if (::fsync(fd_) != 0) err = errno;
+  if (durable && ::fsync(fd_) != 0) err = errno;
   if (::close(fd_) != 0 && err == 0) err = errno;
   fd_ = -1;
   if (err != 0) {
@@ -77,7 +78,7 @@ void AtomicFile::Commit() {
     throw LayoutError(fmt::format("cannot rename {}: {}", tmp_.string(), std::strerror(err)));
   }
   committed_ = true;
-  FsyncDirectory(target_.parent_path().empty() ? fs::path(".") : target_.parent_path());
+  if (durable) FsyncDirectory(target_.parent_path().empty() ? fs::path(".") : target_.parent_path());
 }
 
 void WriteFileAtomically(const fs::path& path, std::string_view text, mode_t mode) {

@@ -38,8 +38,13 @@ class AtomicFile {
   std::string FdPath() const;
   const std::filesystem::path& temporary() const { return tmp_; }
   const std::filesystem::path& target() const { return target_; }
-  /// fsync, close, rename onto the target, fsync of its directory (step 3).
-  void Commit();
+  /// How Commit makes the file last: kDurable fsyncs the file and its directory (step 3);
+  /// kAtomicOnly renames without them — readers still see the old file or the new one, but a
+  /// power loss may lose the new one. Only for outputs that are derived and regenerated (the
+  /// report's per-run trajectory files, thousands of them).
+  enum class Sync { kDurable, kAtomicOnly };
+  /// fsync, close, rename onto the target, fsync of its directory (step 3; fsyncs per `sync`).
+  void Commit(Sync sync = Sync::kDurable);
 
  private:
   void Discard();

@@ -42,6 +42,12 @@ TEST_CASE("report: self-contained index.html, report.json and trajectory CSVs", 
                   "obstacles": [{"type": "box", "center": [0.5, -2.0, -0.8], "half_extents": [1.0, 0.6, 0.8]}],
                   "threshold": "0.5 m"}})");
   WriteSyntheticCampaign(dir, spec);
+  // A link planted at the name the track writer once used for its temporary is not followed
+  // (issue 15 item 2): the writer's temporaries are unique and opened O_EXCL|O_NOFOLLOW.
+  const fs::path victim = dir / "victim.txt";
+  { std::ofstream(victim) << "keep me"; }
+  fs::create_directories(dir / "report" / "trajectories");
+  fs::create_symlink(victim, dir / "report" / "trajectories" / "000000.csv.tmp");
   ReduceOptions options;
   options.keep_tracks = true;
   options.trajectory_dir = dir / "report" / "trajectories";
@@ -69,6 +75,10 @@ TEST_CASE("report: self-contained index.html, report.json and trajectory CSVs", 
   std::string header;
   std::getline(t, header);
   CHECK(header == "time_s,north_m,east_m,down_m,roll_rad,pitch_rad,yaw_rad");
+  std::stringstream kept;
+  kept << std::ifstream(victim).rdbuf();
+  CHECK(kept.str() == "keep me");
+  CHECK_FALSE(fs::is_symlink(dir / "report" / "trajectories" / "000000.csv"));
 }
 
 namespace {
