@@ -82,11 +82,11 @@ std::set<std::string> TopLevelKeys() {
   return keys;
 }
 
-// A pointer as the pages write it; a one-letter segment i, j, k or n is an index placeholder
+// A pointer as the pages write it; a one-letter segment i, j, k or n is an index variable (any index)
 // (`/vehicle/rotors/i/hub_mass`), read as "*".
 const Schema* Resolve(std::string pointer) {
-  static const std::regex placeholder(R"(/[ijkn](?=/|$))");
-  pointer = std::regex_replace(pointer, placeholder, "/*");
+  static const std::regex index_variable(R"(/[ijkn](?=/|$))");
+  pointer = std::regex_replace(pointer, index_variable, "/*");
   if (const Schema* s = config::Find(scenario::ScenarioSchema(), pointer)) return s;
   return config::Find(campaigns::CampaignSchema(), pointer);
 }
@@ -369,7 +369,7 @@ TEST_CASE("the drift guard fails on a wrong default, an unknown option, an unkno
   CHECK(audit({"`/vehicle/rotors/*/lag_hinge/stiffness = 1 N m/rad`"}).size() == 1);
   CHECK(audit({"see `/vehicle/rotors/*/lag_hinge`"}).size() == 1);
   CHECK(audit({"see `/metrics/landing_north` (an HDF5 path, not an option)"}).empty());
-  CHECK(audit({"refused at `/vehicle/rotors/i/hub_mass`"}).empty());  // i: an index placeholder
+  CHECK(audit({"refused at `/vehicle/rotors/i/hub_mass`"}).empty());  // i: an index variable
   // Unknown variants, in prose and in code.
   CHECK(audit({"```json", "{\"type\": \"descend\", \"rate\": 1}", "```"}).size() == 1);
   CHECK(audit({"an envelope `{\"type\": \"ellipsoid\"}`"}).size() == 1);
