@@ -135,6 +135,7 @@ std::vector<Eigen::Vector2d> WriteSyntheticCampaign(const std::filesystem::path&
     add("max_tilt", 0.05 + 0.01 * std::abs(z3), "rad");
     add("flight_time", spec.flight_time, "s");
     if (trade) add("sim_time", spec.flight_time + 5.0, "s");
+    if (trade) add("hover_power", 330.0 + 4.0 * noise + 25.0 * cell, "W");  // power rises with the cell
     add("energy", 20000.0 + 500.0 * noise + (trade ? 1500.0 * cell : 0.0), "J");  // a trade costs energy per cell
     content.summary.push_back({"integrator_steps", std::int64_t{1000 + id}, "1", "steps"});
     for (int k = 0; k < spec.extra_metrics; ++k)

@@ -22,25 +22,6 @@ const char* VerdictWord(Verdict v) {
 }
 
 // The median over the done runs of one cell of a per-run value (NaN when none).
-template <typename Get>
-double CellMedian(const SummaryTable& t, std::int64_t cell, Get get) {
-  std::vector<double> v;
-  for (const RunRow& r : t.rows)
-    if (r.cell == cell && r.state == RunState::kDone)
-      if (const double x = get(r); std::isfinite(x)) v.push_back(x);
-  std::sort(v.begin(), v.end());
-  return SampleQuantile(v, 0.5);
-}
-
-// Mean battery power of a run: energy / sim_time [W] (the energy is drawn over the whole simulated
-// time; the runs carry no hover-segment power).
-double MeanPower(const SummaryTable& t, const RunRow& r) {
-  const int e = t.MetricIndex("energy"), f = t.MetricIndex("sim_time");
-  if (e < 0 || f < 0) return NAN;
-  const double E = r.metrics[e], T = r.metrics[f];
-  return std::isfinite(E) && std::isfinite(T) && T > 0 ? E / T : NAN;
-}
-
 std::string Cut(const std::string& s, std::size_t width) {
   return s.size() <= width ? s : s.substr(0, width - 1) + "…";
 }
@@ -77,10 +58,7 @@ void TradeTable(const ReduceResult& r, std::string& out) {
                     }});
   };
   metric_col("energy", "energy", 0.5);
-  if (t.MetricIndex("energy") >= 0 && t.MetricIndex("sim_time") >= 0)
-    cols.push_back({"mean power P50 [W]", [&t](const CellResult& c) {
-                      return FormatShown(CellMedian(t, c.cell, [&t](const RunRow& row) { return MeanPower(t, row); }));
-                    }});
+  metric_col("hover_power", "hover power", 0.5);
   metric_col("peak_power", "peak power", 0.5);
   metric_col("landing_distance", "landing distance", 0.5);
   metric_col("max_tilt", "max tilt", 0.99);
@@ -107,7 +85,7 @@ void TradeTable(const ReduceResult& r, std::string& out) {
   };
   std::vector<std::string> head{"cell"};
   for (const Col& col : cols) head.push_back(col.head);
-  out += "trade table  per design cell (done runs; mean power = energy / simulated time)\n";
+  out += "trade table  per design cell (done runs; hover power: mean cell power over the hover segments)\n";
   emit(head);
   for (const auto& row : rows) emit(row);
 }

@@ -42,6 +42,12 @@ void ObserveFlight(const SimulationModel& model, const RunData& d, double t, dou
     o.max_height_agl = std::max(o.max_height_agl, d.height_agl);
   }
   o.max_speed = std::max(o.max_speed, std::hypot(d.speed, d.v_WB_W[2]));
+  if (o.prev_hover) {
+    o.hover_energy += d.energy - o.prev_energy;
+    o.hover_time += dt_tick;
+  }
+  o.prev_hover = o.airborne && d.plan.mode == gnc::FlightMode::kHover;
+  o.prev_energy = d.energy;
   o.peak_power = std::max(o.peak_power, d.power);
   o.min_battery_voltage = std::min(o.min_battery_voltage, d.battery_voltage);
   if (d.battery_power_limited && logger) logger->CountWarning(t, o.warn_battery_limit);

@@ -12,7 +12,10 @@
 //              already decelerated the vehicle, 0.70 → 0.60 m/s depending on where in the tick the
 //              contact began);
 //   maxima     tilt and height above ground in flight, speed, electrical power, the lowest
-//              battery voltage; the battery warnings (power limited, below its minimum SOC).
+//              battery voltage; the battery warnings (power limited, below its minimum SOC);
+//   hover      the energy drawn from the cells over the tick intervals that began airborne in
+//              the plan's hover mode, and their time: hover power = energy / time (the exact
+//              integral of the cell power, the `energy` state's increments).
 // Allocates nothing; does not throw.
 #include <limits>
 
@@ -35,11 +38,14 @@ struct FlightObserver {
   double touchdown_tilt = std::numeric_limits<double>::quiet_NaN();  // rad
   double max_tilt_airborne = 0, max_height_agl = 0, max_speed = 0, peak_power = 0;
   double min_battery_voltage = std::numeric_limits<double>::infinity();
+  double hover_energy = 0, hover_time = 0;  // J, s
   // At the previous tick: the lowest foot height above the terrain and the vehicle state.
   double prev_min_foot_height = 0;
   double prev_vz = std::numeric_limits<double>::quiet_NaN();
   double prev_vh = std::numeric_limits<double>::quiet_NaN();
   double prev_tilt = std::numeric_limits<double>::quiet_NaN();
+  double prev_energy = 0;
+  bool prev_hover = false;
 };
 
 // One tick at time t (dt_tick: the tick length, s), events and warnings into `logger` if set.

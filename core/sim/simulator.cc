@@ -107,6 +107,11 @@ struct Simulator::Impl {
   void UpdateValidityMonitor(double t);
   // After the tick: the observer, then whether the run ends here (st says how).
   bool CheckEnd(double t, SimStatus& st);
+  // One row of the time series: every signal refreshed by a derivative evaluation at this tick's
+  // state and the commands it holds (the evaluation the next step's first stage repeats). The
+  // airfoil-data monitor's sample is left to the integrator's evaluation, so logging takes
+  // nothing from the flight.
+  void RecordLogRow(double t, double* xdot);
   // After an advance: unit quaternion, servo states inside their stops; an adaptive integrator
   // restarts from the projected state.
   void ProjectState(double t);
@@ -392,6 +397,15 @@ bool Simulator::Impl::CheckEnd(double t, SimStatus& st) {
   return false;
 }
 
+void Simulator::Impl::RecordLogRow(double t, double* xdot) {
+  const bool sample = data.monitor_validity;
+  data.monitor_validity = false;
+  Derivatives(t, integrator->state(), xdot);
+  data.monitor_validity = sample;
+  logger->Record(t);
+  if (logger->dropped_rows() == 1) logger->CountWarning(t, warn_logger_full);
+}
+
 void Simulator::Impl::ProjectState(double t) {
   double* x = const_cast<double*>(integrator->state());
   bool changed = false;
@@ -631,28 +645,22 @@ SimStatus Simulator::Run() {
   try {
     for (std::int64_t tick = 0;; ++tick) {
       const double t = static_cast<double>(tick) * s.dt_tick;
-      // Refresh every signal at the state of this tick when it is logged (or the first/last);
-      // otherwise the kinematics the end checks need.
-      const bool log_tick = tick % s.model.settings.log_every_ticks == 0;
-      if (log_tick || tick == 0) {
+      // What the tick reads of the loads (battery voltage, inflow, contact forces) comes from the
+      // integrator's last evaluation; the first tick has none yet, so it evaluates here. Otherwise
+      // only the kinematics the end checks need are refreshed.
+      if (tick == 0) {
         s.Derivatives(t, s.integrator->state(), xdot.data());
       } else {
         RefreshPositionKinematics(s.model, s.data, s.integrator->state());
       }
       s.Tick(tick, t);
-      if (log_tick) {
-        s.logger->Record(t);
-        if (s.logger->dropped_rows() == 1) s.logger->CountWarning(t, s.warn_logger_full);
-      }
+      const bool log_tick = tick % s.model.settings.log_every_ticks == 0;
       if (s.CheckEnd(t, status) || tick >= last_tick) {
         if (tick >= last_tick && status.message.empty()) {
           status = {SimOutcome::kFinalTime, t, "simulator",
                     fmt::format("reached the final time {:.1f} s", t)};
         }
-        if (!log_tick) {
-          s.Derivatives(t, s.integrator->state(), xdot.data());
-          s.logger->Record(t);
-        }
+        s.RecordLogRow(t, xdot.data());
         s.logger->AddEvent(t, s.event_end);
         break;
       }
@@ -671,6 +679,9 @@ SimStatus Simulator::Run() {
           current_step = h;
         }
       }
+      // Logged last, once nothing of this tick reads the loads any more: the flight never sees
+      // the logging's evaluation, so any rate or signal set flies the same (bit for bit).
+      if (log_tick) s.RecordLogRow(t, xdot.data());
       const AdvanceResult r = s.integrator->AdvanceTo(static_cast<double>(tick + 1) * s.dt_tick);
       if (!r.ok) {
         status = {SimOutcome::kDiverged, s.integrator->time(), "integrator", r.message};
@@ -744,6 +755,9 @@ std::vector<output::SummaryMetric> Simulator::Summary() const {
   add("energy_fraction", s.model.battery_energy > 0 ? d.energy / s.model.battery_energy : kNaN, "1",
       "Fraction of the usable battery energy drawn");
   add("peak_power", s.observer.peak_power, "W", "Largest electrical power at the battery terminals");
+  add("hover_power", s.observer.hover_time > 0 ? s.observer.hover_energy / s.observer.hover_time : kNaN, "W",
+      "Mean power drawn from the battery cells while hovering (the plan's hover segments, airborne): "
+      "energy drawn in them over their time, internal loss included");
   add("final_soc", d.battery_soc, "1", "Battery state of charge at the end");
   add("min_battery_voltage", std::isfinite(s.observer.min_battery_voltage) ? s.observer.min_battery_voltage : kNaN,
       "V", "Lowest battery terminal voltage (sampled at the controller ticks)");

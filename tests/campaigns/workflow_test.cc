@@ -241,16 +241,16 @@ TEST_CASE("rerun: all signals, a glob, --timeseries on a run that kept no time s
     CHECK(SameFlight(original, rerun));
     if (cs.args.front() == "--set") CHECK(r.out.find("flight     the campaign's: summary and events") != std::string::npos);
   }
-  // Another rate: the time series at that rate, and rerun says truthfully whether the flight is the
-  // campaign's (the simulator refreshes derived signals on logged ticks: round-off may move).
+  // Another rate: the time series at that rate, and the same flight bit for bit (the simulator logs
+  // after the tick has read everything it needs: core/sim/simulator.cc RecordLogRow).
   const fs::path fast = tmp / "fast.h5";
   const Result r = Cli({"rerun", dir.string(), "1", "--out", fast.string(), "--set", "/logging/rate=20 Hz"}, tmp.path);
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   const output::RunFileReader rerun(fast);
   CHECK(rerun.ReadTime().size() == 121);
-  const bool same = SameFlight(original, rerun);
-  CHECK(r.out.find(same ? "flight     the campaign's" : "flight     differs from runs/000001.h5") != std::string::npos);
+  CHECK(SameFlight(original, rerun));
+  CHECK(r.out.find("flight     the campaign's: summary and events") != std::string::npos);
   // A glob that is no signal is bad input (the scenario's rule), exit 2, nothing written.
   const Result bad = Cli({"rerun", dir.string(), "1", "--out", (tmp / "bad.h5").string(), "--set",
                           "/logging/signals=[\"nosuch.*\"]"}, tmp.path);

@@ -179,7 +179,7 @@ TEST_CASE("report people: a trade is labelled by its designs in the user's units
   CHECK(text.find("cell 0       2400 rpm, 0.012 kg/m³") != std::string::npos);
   CHECK(text.find("trade        4 cells: vehicle.rotors.0.speed (2400, 2700 rpm) × environment.atmosphere.density (0.012, 0.016 kg/m³)") != std::string::npos);
   CHECK(text.find("trade table") != std::string::npos);
-  CHECK(text.find("mean power P50 [W]") != std::string::npos);
+  CHECK(text.find("hover power P50 [W]") != std::string::npos);
   CHECK(text.find("NOT DEMONSTRATED P(landed) >= 0.99") != std::string::npos);
   CHECK(text.find("cell 3 (2700 rpm, 0.016 kg/m³): not demonstrated with 20 runs — need at least 230") != std::string::npos);
   CHECK(text.find("NOT SHOWN") == std::string::npos);

@@ -443,5 +443,78 @@ TEST_CASE("Signal selection: /logging/signals globs pick exactly the matching si
   CHECK_THROWS_AS(Fly("ingenuity_flight59", {"/logging/signals=[\"bdy.*\"]"}), std::invalid_argument);
 }
 
+TEST_CASE("Logging leaves the flight untouched: other rates and other signal sets fly the same "
+          "summary, events and warnings bit for bit, and rows logged at the same time are equal "
+          "(rk4 blade-resolved, cvode_bdf azimuth-averaged; issue #14 rerun)") {
+  struct Case {
+    std::string name;
+    std::vector<std::string> sets;
+  };
+  const std::vector<Case> cases = {
+      {"rk4 blade-resolved", {}},
+      {"cvode_bdf azimuth-averaged",
+       {"/simulation/integrator=\"cvode_bdf\"", "/simulation/rotor_mode=\"azimuth_averaged\""}},
+  };
+  for (const Case& c : cases) {
+    INFO(c.name);
+    auto fly = [&](const std::string& rate, const std::string& signals) {
+      std::vector<std::string> sets = c.sets;
+      sets.push_back(ShortPlan(2.0, 1.0));
+      sets.push_back("/environment/wind/turbulence/enabled=true");
+      sets.push_back("/logging/rate=\"" + rate + "\"");
+      sets.push_back("/logging/signals=" + signals);
+      return Fly("ingenuity_flight59", sets);
+    };
+    const auto slow = fly("10 Hz", "[\"*\"]");
+    const auto fast = fly("50 Hz", "[\"*\"]");
+    const auto few = fly("25 Hz", "[\"body.*\"]");
+    REQUIRE(slow->status.outcome == SimOutcome::kLanded);
+    for (const Flight* other : {fast.get(), few.get()}) {
+      REQUIRE(other->status.outcome == slow->status.outcome);
+      CHECK(other->status.time == slow->status.time);
+      REQUIRE(other->summary.size() == slow->summary.size());
+      for (std::size_t i = 0; i < slow->summary.size(); ++i) {
+        INFO(slow->summary[i].name);
+        CHECK(other->summary[i].name == slow->summary[i].name);
+        const auto* a = std::get_if<double>(&slow->summary[i].value);
+        const auto* b = std::get_if<double>(&other->summary[i].value);
+        if (a && b) {
+          CHECK((std::memcmp(a, b, sizeof(double)) == 0));
+        } else {
+          CHECK(slow->summary[i].value == other->summary[i].value);
+        }
+      }
+      const output::Logger& la = slow->log();
+      const output::Logger& lb = other->log();
+      REQUIRE(la.events() == lb.events());
+      for (std::int64_t e = 0; e < la.events(); ++e) {
+        CHECK(la.event_time(e) == lb.event_time(e));
+        CHECK(la.event_kind(e) == lb.event_kind(e));
+      }
+      REQUIRE(la.warning_kinds() == lb.warning_kinds());
+      for (int w = 0; w < static_cast<int>(la.warning_kinds().size()); ++w) {
+        INFO(la.warning_kinds()[static_cast<std::size_t>(w)]);
+        CHECK(la.warning_count(w) == lb.warning_count(w));
+      }
+    }
+    // Every 10 Hz row is a 50 Hz row: the same state and held commands, so the same values.
+    const auto t10 = slow->Time(), t50 = fast->Time();
+    REQUIRE(t10.size() > 20);
+    for (const char* name : {"body.p_WB", "lower.thrust", "battery.voltage", "controller.mode"}) {
+      INFO(name);
+      const auto a = slow->Series(name), b = fast->Series(name);
+      std::size_t j = 0, matched = 0;
+      for (std::size_t i = 0; i < t10.size(); ++i) {
+        while (j < t50.size() && t50[j] < t10[i]) ++j;
+        if (j < t50.size() && t50[j] == t10[i]) {
+          CHECK(a[i] == b[j]);
+          ++matched;
+        }
+      }
+      CHECK(matched + 1 >= t10.size());  // all but possibly the run's last (off-grid) row
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rotorsweep::sim::test
