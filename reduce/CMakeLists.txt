@@ -3,10 +3,10 @@
 find_package(fcl REQUIRED CONFIG)
 rs_library(rs_reduce
   SOURCES stats.cc geometry.cc clearance.cc reduce.cc analysis.cc analysis_check.cc results_json.cc summary_file.cc synthetic.cc report.cc
-          display.cc tail_bounds.cc terminal_summary.cc
+          display.cc tail_bounds.cc terminal_summary.cc terrain_underlay.cc
   PUBLIC_LINK rs_output rs_config Eigen3::Eigen nlohmann_json::nlohmann_json
   # campaigns/ only through its layout library (names, paths, readers, the atomic writer).
-  PRIVATE_LINK rs_campaigns_layout rs_math rs_version TBB::tbb Boost::boost fcl fmt::fmt hdf5::hdf5)
+  PRIVATE_LINK rs_campaigns_layout rs_scenario rs_environment rs_math rs_version TBB::tbb Boost::boost fcl fmt::fmt hdf5::hdf5)
 
 # The report page is kept as HTML and embedded into the library at configure time.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report_page.html)

@@ -594,6 +594,7 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
                          .evaluations = c.evaluations});
     }
   }
+  if (options.keep_tracks) res.terrain = TerrainUnderlays(res, res.warnings);
   res.stats.provenance.warnings = res.warnings;
   AddLowTails(res);
   DescribeForPeople(res);

@@ -38,6 +38,7 @@
 #include "reduce/clearance.h"
 #include "reduce/geometry.h"
 #include "reduce/results.h"
+#include "reduce/terrain_underlay.h"
 
 namespace rotorsweep::reduce {
 
@@ -143,6 +144,7 @@ struct ReduceResult {
   Statistics stats;                // everything the report shows (report.json without rows and tracks)
   std::vector<std::string> warnings;
   std::vector<Track> tracks;
+  std::vector<TerrainUnderlay> terrain;  // with keep_tracks: the ground under the landing plot (non-flat terrain)
   int planned = 0, done = 0, failed = 0, missing = 0, corrupt = 0, foreign = 0;
   bool requirement_failed = false;  // stats.requirement_failed
   double read_seconds = 0, analysis_seconds = 0;

@@ -168,6 +168,9 @@ Json ReportJson(const ReduceResult& r) {
   Json tracks = Json::array();
   for (const auto& tr : r.tracks) tracks.push_back({{"id", tr.run_id}, {"t", tr.time}, {"n", tr.north}, {"e", tr.east}, {"h", tr.height}});
   j["tracks"] = tracks;
+  Json terrain = Json::array();
+  for (const TerrainUnderlay& u : r.terrain) terrain.push_back(UnderlayJson(u));
+  j["terrain"] = terrain;
   j["rerun_command"] = fmt::format("rotorsweep rerun {} {{id}} --out run_{{id}}.h5", r.info.dir.string());
   return j;
 }

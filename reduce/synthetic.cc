@@ -116,7 +116,8 @@ std::vector<Eigen::Vector2d> WriteSyntheticCampaign(const std::filesystem::path&
     a.reason = crashed ? "tilt exceeded 60 deg at touchdown" : "landed and settled";
     a.sim_time = spec.flight_time;
     a.extra_doubles["trade_cell"] = cell;
-    content.scenario_json = "{}";
+    content.scenario_json =
+        spec.terrain.is_null() ? std::string("{}") : nlohmann::json{{"environment", {{"terrain", spec.terrain}}}}.dump();
     content.inputs = {{"environment.wind.speed", wind, "m/s", "/environment/wind/speed"},
                       {"vehicle.noise", noise, "1", "/vehicle/noise"}};
     if (trade) content.inputs.push_back({"vehicle.rotors.0.speed", speeds[cell % ns], "rad/s", "/vehicle/rotors/0/speed"});

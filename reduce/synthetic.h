@@ -35,6 +35,8 @@ struct SyntheticCampaignSpec {
   std::vector<std::string> trade_densities;  // with trade_speeds: a second variable,
                                              // /environment/atmosphere/density ("0.012 kg/m^3"); cell
                                              // c flies speed c % speeds, density c / speeds
+  nlohmann::json terrain = nullptr;    // non-null: each run's scenario is {"environment": {"terrain": this}}
+                                       // (a normalized /environment/terrain block, SI)
   int extra_metrics = 0;               // more summary metrics extra_00, extra_01, ... (uniform draws, unit
                                        // "m"), to give a run a real campaign's ~40 metrics (the report bench)
 };

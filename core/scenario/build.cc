@@ -354,6 +354,15 @@ sensors::SensorSuiteModel SensorsFrom(const json& sc, double controller_rate) {
 }  // namespace
 
 
+environment::TerrainModel BuildTerrain(const json& terrain) {
+  if (terrain.at("type").get<std::string>() != "sum") return environment::TerrainModel(TerrainComponentFrom(terrain, "/environment/terrain"));
+  std::vector<environment::TerrainComponent> parts;
+  for (std::size_t k = 0; k < terrain.at("components").size(); ++k)
+    parts.push_back(TerrainComponentFrom(terrain.at("components")[k],
+                                         "/environment/terrain/components/" + std::to_string(k)));
+  return environment::TerrainModel(std::move(parts));
+}
+
 sim::SimulationModel BuildSimulationModel(const json& sc) {
   std::vector<config::ConfigError> errors;
   sim::SimulationModel m;
@@ -837,16 +846,7 @@ sim::SimulationModel BuildSimulationModel(const json& sc) {
   m.wind.turbulence.rate = rate / m.settings.turbulence_every_ticks;
   m.wind.Validate();
 
-  const json& terrain = env.at("terrain");
-  if (terrain.at("type").get<std::string>() == "sum") {
-    std::vector<environment::TerrainComponent> parts;
-    for (std::size_t k = 0; k < terrain.at("components").size(); ++k)
-      parts.push_back(TerrainComponentFrom(terrain.at("components")[k],
-                                           "/environment/terrain/components/" + std::to_string(k)));
-    m.terrain.emplace(parts);
-  } else {
-    m.terrain.emplace(TerrainComponentFrom(terrain, "/environment/terrain"));
-  }
+  m.terrain.emplace(BuildTerrain(env.at("terrain")));
   // A table is clamped outside its heights: refuse one that does not contain the start point's
   // ground, so a flight never starts on the clamped values unnoticed.
   if (const auto* table = std::get_if<environment::TableAtmosphere>(&m.atmosphere->profile())) {

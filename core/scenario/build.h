@@ -24,4 +24,9 @@ LoadedScenario LoadScenario(const std::vector<std::string>& files,
 // Throws config::ConfigErrors for cross-field rules (interference indices, geometry).
 sim::SimulationModel BuildSimulationModel(const nlohmann::json& resolved);
 
+// The terrain of an already normalized /environment/terrain block (what BuildSimulationModel
+// builds; reduce draws it under the landings). Throws config::ConfigErrors for a DEM that GDAL
+// cannot open (pointer /environment/terrain/file) and std::runtime_error for a bad grid file.
+environment::TerrainModel BuildTerrain(const nlohmann::json& terrain);
+
 }  // namespace rotorsweep::scenario

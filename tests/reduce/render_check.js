@@ -6,7 +6,8 @@
 // degrees, ECDF and metric-vs-input charts render, each chart offers PNG/SVG export, wheel zoom
 // changes the landing axes, the tooltip stays on screen, and clicking a landing point highlights
 // that run's track. With MODE "trade": the heat map on the trade's axes, cells named by design values
-// in the user's units, per-cell histograms and the per-cell table.
+// in the user's units, per-cell histograms and the per-cell table. The ground under the landings is
+// drawn (one image) where the terrain is not flat.
 // Usage: node render_check.js INDEX_HTML SCREENSHOT_PNG NODE_MODULES [MODE]   (exit 77 = skipped)
 'use strict';
 const fs = require('fs');
@@ -97,6 +98,12 @@ if (!fs.existsSync(chromium)) {
     if ((await axisText()) === before) problems.push('wheel zoom does not change the landing plot');
     const prov = await page.locator('#provenance').textContent();
     if (!/monte_carlo/.test(prov) || !/seed/.test(prov) || !/Dispersions/.test(prov)) problems.push('provenance lacks sampling method, seed or dispersions');
+    // The ground under the landings: one image layer (a hillshade) when the scenario's terrain is not
+    // flat (the main campaign's plane + sinusoid), none over flat ground (the trade's).
+    const ground = await page.locator('#landing-plot svg image').count();
+    if (mode !== 'trade' && ground !== 1) problems.push(`landing plot has ${ground} terrain images, expected 1`);
+    if (mode === 'trade' && ground !== 0) problems.push(`flat ground drawn as ${ground} terrain images`);
+    if (mode !== 'trade' && !/ground: plane \+ sinusoid, hillshade/.test(await page.locator('#landing-legend').textContent())) problems.push('legend does not name the ground');
     if (mode === 'trade') {
       const heat = await page.locator('#trade-plot svg .mark-rect.role-mark path').count();
       if (heat !== 6) problems.push(`trade heat map has ${heat} cells, expected 6`);
