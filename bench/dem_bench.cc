@@ -53,13 +53,17 @@ double RssMiB() {
   return std::nan("");
 }
 
-double FlyCpu(const std::string& terrain) {
+// Thread CPU of one flight [s]; `evaluations` gets its derivative evaluations (the integrator's
+// and the ticks' own), so the cost per evaluation separates the terrain's price from its physics
+// (rough ground near the landing makes rk4 take shorter contact steps: more evaluations).
+double FlyCpu(const std::string& terrain, double* evaluations) {
   const scenario::LoadedScenario loaded = scenario::LoadScenario({kFlight59}, {"/environment/terrain=" + terrain});
   sim::Simulator s(loaded.model);
   const double c0 = ThreadCpu();
   const sim::SimStatus st = s.Run();
   const double cpu = ThreadCpu() - c0;
   if (st.outcome != sim::SimOutcome::kLanded) std::printf("  (outcome %s)\n", sim::OutcomeName(st.outcome));
+  *evaluations = static_cast<double>(s.integrator_stats().rhs_evaluations);
   return cpu;
 }
 
@@ -73,13 +77,13 @@ int Flight() {
   // This machine's CPU time per flight is bimodal (the same flight takes 0.53 or 0.82 s, whatever
   // its terrain): the order rotates each round and the minimum of each column is compared.
   std::printf("%6s %10s %10s %10s\n", "round", "plane", "bilinear", "bicubic");
-  double best[3] = {INFINITY, INFINITY, INFINITY};
+  double best[3] = {INFINITY, INFINITY, INFINITY}, evals[3] = {0, 0, 0};
   const std::string* terrain[3] = {&plane, &bilinear, &bicubic};
   for (int r = 0; r < 6; ++r) {
     double t[3];
     for (int k = 0; k < 3; ++k) {
       const int which = (k + r) % 3;
-      t[which] = FlyCpu(*terrain[which]);
+      t[which] = FlyCpu(*terrain[which], &evals[which]);
       best[which] = std::min(best[which], t[which]);
     }
     std::printf("%6d %10.3f %10.3f %10.3f\n", r + 1, t[0], t[1], t[2]);
@@ -87,6 +91,11 @@ int Flight() {
   std::printf("minimum: plane %.3f, bilinear %.3f, bicubic %.3f s; ratio to the plane: bilinear %.3f, bicubic %.3f "
               "(target <= 1.10); load %.2f\n",
               best[0], best[1], best[2], best[1] / best[0], best[2] / best[0], Load1());
+  // The same per derivative evaluation: the terrain's own price, the flights' differences aside.
+  const double per[3] = {best[0] / evals[0], best[1] / evals[1], best[2] / evals[2]};
+  std::printf("evaluations: plane %.0f, bilinear %.0f, bicubic %.0f; per evaluation: plane %.2f us, bilinear %.2f us "
+              "(%.3f), bicubic %.2f us (%.3f)\n",
+              evals[0], evals[1], evals[2], 1e6 * per[0], 1e6 * per[1], per[1] / per[0], 1e6 * per[2], per[2] / per[0]);
   return 0;
 }
 

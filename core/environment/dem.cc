@@ -119,10 +119,14 @@ DemRaster::DemRaster(const DemOptions& o) : path_(o.path), interpolation_(o.inte
   GDALGetBlockSize(band_, &block_w_, &block_h_);
   if (block_w_ < 16 || block_w_ > 512 || block_h_ < 16 || block_h_ > 512) block_w_ = block_h_ = 256;
   tiles_x_ = (width_ + block_w_ - 1) / block_w_;
+  blocks_x_ = (block_w_ + kBlock - 1) / kBlock;
+  blocks_y_ = (block_h_ + kBlock - 1) / kBlock;
   tiles_.resize(kTiles);
   for (Tile& t : tiles_) {
     t.values.resize(static_cast<std::size_t>(block_w_) * block_h_);
-    t.valid.resize(t.values.size());
+    t.z.resize(t.values.size());
+    t.block_max.resize(static_cast<std::size_t>(blocks_x_) * blocks_y_);
+    t.block_min.resize(t.block_max.size());
   }
 }
 
@@ -156,23 +160,50 @@ const DemRaster::Tile& DemRaster::TileFor(int tx, int ty) const {
     for (int p = 0; p < w; ++p) {
       const std::size_t k = static_cast<std::size_t>(l) * block_w_ + p;
       const float v = t.values[k];
-      t.valid[k] = err == CE_None && std::isfinite(v) && !(has_nodata_ && v == nodata);
+      const bool valid = err == CE_None && std::isfinite(v) && !(has_nodata_ && v == nodata);
+      t.z[k] = valid ? v * scale_ + offset_ : kNaN;
+    }
+  // Block bounds of the scaled heights (the pixels past the raster's edge in a partial tile are
+  // never read: the stencils clamp to the raster).
+  std::fill(t.block_max.begin(), t.block_max.end(), -INFINITY);
+  std::fill(t.block_min.begin(), t.block_min.end(), INFINITY);
+  for (int l = 0; l < h; ++l)
+    for (int p = 0; p < w; ++p) {
+      const std::size_t k = static_cast<std::size_t>(l) * block_w_ + p;
+      const std::size_t b = static_cast<std::size_t>(l / kBlock) * blocks_x_ + p / kBlock;
+      const double z = t.z[k];
+      if (std::isnan(z)) {
+        t.block_max[b] = INFINITY;
+        continue;
+      }
+      t.block_max[b] = std::max(t.block_max[b], z);
+      t.block_min[b] = std::min(t.block_min[b], z);
     }
   return t;
 }
 
 void DemRaster::Stencil(int p0, int l0, int n, double* z) const {
   // Pixel indices clamped to the raster (flat continuation outside), and the at most 2 x 2 tiles
-  // they lie in (n <= 4 is far below a tile's side), each looked up once; the divisions by the
-  // tile size are done once per column and per row, not per pixel.
+  // they lie in (n <= 4 is far below a tile's side), each looked up once. One division per axis:
+  // the clamped indices advance by 0 or 1, so the offset in the tile steps and wraps.
   int col_tile[4], col_off[4], row_tile[4], row_off[4];
-  for (int k = 0; k < n; ++k) {
-    const int p = std::clamp(p0 + k, 0, width_ - 1), l = std::clamp(l0 + k, 0, height_ - 1);
-    col_tile[k] = p / block_w_;
-    col_off[k] = p - col_tile[k] * block_w_;
-    row_tile[k] = l / block_h_;
-    row_off[k] = l - row_tile[k] * block_h_;
-  }
+  auto split = [n](int first, int size, int block, int* tile, int* off) {
+    int prev = std::clamp(first, 0, size - 1);
+    tile[0] = prev / block;
+    off[0] = prev - tile[0] * block;
+    for (int k = 1; k < n; ++k) {
+      const int q = std::clamp(first + k, 0, size - 1);
+      tile[k] = tile[k - 1];
+      off[k] = off[k - 1] + (q - prev);
+      if (off[k] == block) {
+        ++tile[k];
+        off[k] = 0;
+      }
+      prev = q;
+    }
+  };
+  split(p0, width_, block_w_, col_tile, col_off);
+  split(l0, height_, block_h_, row_tile, row_off);
   const int tx0 = col_tile[0], ty0 = row_tile[0];
   const Tile* tile[2][2] = {{nullptr, nullptr}, {nullptr, nullptr}};
   for (int r = 0; r < n; ++r) {
@@ -183,9 +214,46 @@ void DemRaster::Stencil(int p0, int l0, int n, double* z) const {
       const Tile*& t = tile[a][b];
       if (t == nullptr) t = &TileFor(tx0 + b, ty0 + a);
       const std::size_t k = row + col_off[c];
-      z[r * n + c] = t->valid[k] ? t->values[k] * scale_ + offset_ : kNaN;
+      z[r * n + c] = t->z[k];
     }
   }
+}
+
+double DemRaster::UpperBound(double north, double east, double radius) const {
+  const double u = uv0_.x() + pixel_from_map_(0, 0) * east + pixel_from_map_(0, 1) * north;
+  const double v = uv0_.y() + pixel_from_map_(1, 0) * east + pixel_from_map_(1, 1) * north;
+  const double ru = radius * (std::abs(pixel_from_map_(0, 0)) + std::abs(pixel_from_map_(0, 1)));
+  const double rv = radius * (std::abs(pixel_from_map_(1, 0)) + std::abs(pixel_from_map_(1, 1)));
+  // The pixels any stencil of the disk reads: floor(u) (-1 bicubic) to floor(u) + 1 (+2 bicubic),
+  // clamped to the raster as the stencils are.
+  const bool cubic = interpolation_ == DemInterpolation::kBicubic;
+  auto range = [cubic](double c, double r, int size, int& lo, int& hi) {
+    const double a = std::clamp(c - r, 0.0, size - 1.0), b = std::clamp(c + r, 0.0, size - 1.0);
+    lo = std::clamp(std::min(static_cast<int>(a), size - 2) - (cubic ? 1 : 0), 0, size - 1);
+    hi = std::clamp(std::min(static_cast<int>(b), size - 2) + (cubic ? 2 : 1), 0, size - 1);
+  };
+  int p0, p1, l0, l1;
+  range(u, ru, width_, p0, p1);
+  range(v, rv, height_, l0, l1);
+  double hi = -INFINITY, lo = INFINITY;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (int ty = l0 / block_h_; ty <= l1 / block_h_; ++ty) {
+    for (int tx = p0 / block_w_; tx <= p1 / block_w_; ++tx) {
+      const Tile& t = TileFor(tx, ty);
+      // The pixel range inside this tile, then its blocks.
+      const int a0 = std::max(p0, tx * block_w_) - tx * block_w_, a1 = std::min(p1, tx * block_w_ + block_w_ - 1) - tx * block_w_;
+      const int r0 = std::max(l0, ty * block_h_) - ty * block_h_, r1 = std::min(l1, ty * block_h_ + block_h_ - 1) - ty * block_h_;
+      for (int by = r0 / kBlock; by <= r1 / kBlock; ++by) {
+        for (int bx = a0 / kBlock; bx <= a1 / kBlock; ++bx) {
+          const std::size_t b = static_cast<std::size_t>(by) * blocks_x_ + bx;
+          hi = std::max(hi, t.block_max[b]);
+          lo = std::min(lo, t.block_min[b]);
+        }
+      }
+    }
+  }
+  if (!std::isfinite(hi)) return INFINITY;
+  return cubic ? hi + 0.28125 * (hi - lo) + 1e-9 * std::abs(hi) : hi;
 }
 
 double DemRaster::Height(double north, double east, double* dh_dn, double* dh_de) const {
@@ -214,17 +282,18 @@ double DemRaster::Height(double north, double east, double* dh_dn, double* dh_de
       double z[16];
       Stencil(i - 1, j - 1, 4, z);
       for (int r = 0; r < 4; ++r) {
-        double row = 0, drow = 0;
-        for (int c = 0; c < 4; ++c) {
-          row += wu[c] * z[r * 4 + c];
-          drow += dwu[c] * z[r * 4 + c];
-        }
+        double row = 0;
+        for (int c = 0; c < 4; ++c) row += wu[c] * z[r * 4 + c];
         h += wv[r] * row;
+        if (dh_dn == nullptr) continue;  // height only: the same h, no derivative sums
+        double drow = 0;
+        for (int c = 0; c < 4; ++c) drow += dwu[c] * z[r * 4 + c];
         dh_du += wv[r] * drow;
         dh_dv += dwv[r] * row;
       }
     }
   }
+  if (dh_dn == nullptr) return h;
   if (!u_free) dh_du = 0;
   if (!v_free) dh_dv = 0;
   // (u, v) = pixel_from_map (x, y) + const; x = E, y = N.

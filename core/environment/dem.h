@@ -26,7 +26,8 @@
 // block size (at most 512 x 512 pixels) into a fixed cache of kTiles tiles allocated at open; a
 // lookup that misses reads one tile through GDAL (its own block cache limited to
 // kGdalCacheBytes unless GDAL_CACHEMAX is set), so a 1 GB DEM opens in milliseconds and costs a
-// worker a few megabytes. Height lookups take a mutex (the cache is shared by copies of the model)
+// worker tens of megabytes (a tile keeps its float32 samples and their scaled heights as doubles,
+// 12 bytes a pixel: 3 MiB for a 512 x 512 tile). Height lookups take a mutex (the cache is shared by copies of the model)
 // and allocate nothing on a hit.
 //
 // Throws std::runtime_error at open: GDAL cannot read the file, band out of range, no
@@ -64,7 +65,15 @@ class DemRaster {
   DemRaster& operator=(const DemRaster&) = delete;
 
   /// Height above the datum [m] and its gradient (dh/dN, dh/dE) at local (N, E); NaN on no-data.
+  /// dh_dn and dh_de both null: the height alone (the same value, without the derivative sums).
   double Height(double north, double east, double* dh_dn, double* dh_de) const;
+
+  /// An upper bound of Height over the disk of `radius` [m] around local (N, E): the largest
+  /// sample of every 16 x 16-pixel block the disk's interpolation stencils reach (kept per tile as
+  /// it is read), plus for bicubic the Keys kernel's largest overshoot, 0.28125 (max - min) of those
+  /// samples (the negative weights sum to at most 2 x 1.125 x 0.125). +inf where a block holds
+  /// no-data. The contact uses it to skip the feet's lookups while the gear is above the ground.
+  double UpperBound(double north, double east, double radius) const;
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -75,11 +84,13 @@ class DemRaster {
   const std::string& path() const { return path_; }
 
  private:
+  static constexpr int kBlock = 16;  // pixels per side of a bound block
   struct Tile {
     std::int64_t key = -1;  // ty * tiles_x + tx, -1 empty
     std::uint64_t used = 0;
-    std::vector<float> values;
-    std::vector<unsigned char> valid;
+    std::vector<float> values;  // as read (the band's float32 values)
+    std::vector<double> z;      // scaled heights [m], NaN on no-data: what the stencils read
+    std::vector<double> block_max, block_min;  // scaled heights per kBlock x kBlock block; max +inf on no-data
   };
   const Tile& TileFor(int tx, int ty) const;
   // The n x n (n <= 4) heights from pixel (p0, l0), row-major, indices clamped to the raster,
@@ -89,7 +100,7 @@ class DemRaster {
   std::string path_;
   void* dataset_ = nullptr;  // GDALDatasetH
   void* band_ = nullptr;     // GDALRasterBandH
-  int width_ = 0, height_ = 0, block_w_ = 0, block_h_ = 0, tiles_x_ = 0;
+  int width_ = 0, height_ = 0, block_w_ = 0, block_h_ = 0, tiles_x_ = 0, blocks_x_ = 0, blocks_y_ = 0;
   std::array<double, 6> gt_{};
   Eigen::Matrix2d pixel_from_map_;  // d(p, l) / d(x, y)
   Eigen::Vector2d reference_xy_, min_NE_, max_NE_, uv0_;

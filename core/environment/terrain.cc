@@ -69,6 +69,7 @@ struct Validator {
 struct Evaluator {
   double n, e;
   double* grad;  // [2], accumulated
+  bool need_gradient = true;  // false: a DEM skips its derivative (the analytic ones cost nothing)
   double operator()(const FlatTerrain& t) const { return t.elevation; }
   double operator()(const PlaneTerrain& t) const {
     const double s = std::tan(t.slope);
@@ -105,6 +106,7 @@ struct Evaluator {
     return (1 - u) * (1 - v) * h00 + (1 - u) * v * h01 + u * (1 - v) * h10 + u * v * h11;
   }
   double operator()(const DemTerrain& t) const {
+    if (!need_gradient) return t.raster->Height(n, e, nullptr, nullptr);
     double dn = 0, de = 0;
     const double h = t.raster->Height(n, e, &dn, &de);
     grad[0] += dn;
@@ -137,7 +139,7 @@ TerrainPoint CalcTerrain(const TerrainModel& model, double north, double east) {
   double grad[2] = {0.0, 0.0};
   double h = 0.0;
   for (const TerrainComponent& c : model.components()) {
-    h += std::visit(Evaluator{north, east, grad}, c);
+    h += std::visit(Evaluator{north, east, grad, true}, c);
   }
   p.height = h;
   p.gradient = Eigen::Vector2d(grad[0], grad[1]);
@@ -184,8 +186,45 @@ double CalcTerrainHeight(const TerrainModel& model, double north, double east) {
   double grad[2] = {0.0, 0.0};
   double h = 0.0;
   for (const TerrainComponent& c : model.components()) {
-    h += std::visit(Evaluator{north, east, grad}, c);
+    h += std::visit(Evaluator{north, east, grad, false}, c);
   }
+  return h;
+}
+
+namespace {
+
+struct UpperBounder {
+  double n, e, r;
+  double operator()(const FlatTerrain& t) const { return t.elevation; }
+  double operator()(const PlaneTerrain& t) const {
+    const double s = std::tan(t.slope);
+    return t.elevation - s * (n * std::cos(t.downhill_azimuth) + e * std::sin(t.downhill_azimuth)) + std::abs(s) * r;
+  }
+  double operator()(const SinusoidTerrain& t) const { return std::abs(t.amplitude); }
+  double operator()(const GridTerrain& t) const {
+    // The bilinear patch never exceeds its corners: the largest height of the cells touched.
+    auto span = [](double lo, double hi, int size, int& i0, int& i1) {
+      const double a = std::clamp(lo, 0.0, size - 1.0), b = std::clamp(hi, 0.0, size - 1.0);
+      i0 = std::min(static_cast<int>(a), size - 2);
+      i1 = std::min(static_cast<int>(b), size - 2) + 1;
+    };
+    int i0, i1, j0, j1;
+    span((n - r - t.origin_north) / t.spacing_north, (n + r - t.origin_north) / t.spacing_north, t.rows, i0, i1);
+    span((e - r - t.origin_east) / t.spacing_east, (e + r - t.origin_east) / t.spacing_east, t.cols, j0, j1);
+    double hi = -INFINITY;
+    const std::size_t c = static_cast<std::size_t>(t.cols);
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j) hi = std::max(hi, t.heights[i * c + j]);
+    return hi;
+  }
+  double operator()(const DemTerrain& t) const { return t.raster->UpperBound(n, e, r); }
+};
+
+}  // namespace
+
+double CalcTerrainUpperBound(const TerrainModel& model, double north, double east, double radius) {
+  double h = 0.0;
+  for (const TerrainComponent& c : model.components()) h += std::visit(UpperBounder{north, east, radius}, c);
   return h;
 }
 

@@ -117,6 +117,11 @@ struct TerrainSite {
 TerrainSite CalcTerrainSite(const TerrainModel& model, double north, double east, double radius);
 
 double CalcTerrainHeight(const TerrainModel& model, double north, double east);
+/// A value no lower than CalcTerrainHeight anywhere in the disk of `radius` [m] about (N, E): the
+/// sum of each component's bound (flat: its elevation; plane: the centre's height plus
+/// tan(slope) radius; sinusoid: |A|; grid: the largest height of the cells the disk touches; DEM:
+/// DemRaster::UpperBound; +inf on no-data). A foot above it cannot touch the ground.
+double CalcTerrainUpperBound(const TerrainModel& model, double north, double east, double radius);
 TerrainPoint CalcTerrain(const TerrainModel& model, double north, double east);
 
 }  // namespace rotorsweep::environment

@@ -333,7 +333,30 @@ void CalcDriveTrain(const SimulationModel& model, RunData& d) {
 void CalcContact(const SimulationModel& model, RunData& d) {
   const auto& mb = *model.multibody;
   d.feet_in_contact = 0;
-  for (std::size_t f = 0; f < model.feet.size(); ++f) {
+  const std::size_t nf = model.feet.size();
+  if (nf == 0) return;
+  // In flight the gear is far above the ground: one bound of the terrain under all feet (a disk
+  // about their centre through the farthest) decides that none touches, without a lookup per foot.
+  // A foot above the bound has penetration < 0 in CalcFootContact, so the result is the same.
+  double cn = 0, ce = 0, lowest = INFINITY;
+  for (std::size_t f = 0; f < nf; ++f) {
+    const Eigen::Vector3d p_WF = multibody::CalcPointPosition_W(d.mb, model.feet[f].body, model.feet[f].p_BF);
+    cn += p_WF.x();
+    ce += p_WF.y();
+    lowest = std::min(lowest, -p_WF.z());
+  }
+  cn /= static_cast<double>(nf);
+  ce /= static_cast<double>(nf);
+  double radius = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    const Eigen::Vector3d p_WF = multibody::CalcPointPosition_W(d.mb, model.feet[f].body, model.feet[f].p_BF);
+    radius = std::max(radius, std::hypot(p_WF.x() - cn, p_WF.y() - ce));
+  }
+  if (lowest > environment::CalcTerrainUpperBound(*model.terrain, cn, ce, radius)) {
+    for (std::size_t f = 0; f < nf; ++f) d.foot_force[f] = 0.0;
+    return;
+  }
+  for (std::size_t f = 0; f < nf; ++f) {
     const FootComponent& foot = model.feet[f];
     const Eigen::Vector3d p_WF = multibody::CalcPointPosition_W(d.mb, foot.body, foot.p_BF);
     const Eigen::Vector3d v_WF = multibody::CalcPointVelocity_W(mb, d.mb, foot.body, foot.p_BF);

@@ -239,3 +239,54 @@ TEST_CASE("DEM lookups allocate nothing once their tiles are cached", "[dem][all
   CHECK(allocations.Count() == 0);
   CHECK(std::isfinite(sum));
 }
+
+TEST_CASE("DEM upper bound: never below the interpolated height anywhere in the disk, tight where it can be, "
+          "+inf over no-data (bilinear and bicubic; tiles of 16 and 32 pixels, blocks of 16 inside tiles of 32)",
+          "[dem]") {
+  TiffSpec s;
+  s.width = 70;
+  s.height = 60;
+  // Bumps and ripples: bicubic overshoots its samples near the sharp ones.
+  s.h = [](double x, double y) {
+    const double bump = std::exp(-0.5 * (std::pow((x - 1050.0) / 3.0, 2) + std::pow((y - 4950.0) / 3.0, 2)));
+    return -2600.0 + 4.0 * bump + 0.3 * std::sin(0.7 * x) * std::cos(0.5 * y) + ((static_cast<int>(x / 2) % 7) == 0 ? 1.0 : 0.0);
+  };
+  for (const int block : {16, 32}) {
+    s.block = block;
+    const std::string path = WriteTiff("bound_" + std::to_string(block) + ".tif", s);
+    for (const DemInterpolation kind : {DemInterpolation::kBilinear, DemInterpolation::kBicubic}) {
+      INFO("block " << block << (kind == DemInterpolation::kBicubic ? " bicubic" : " bilinear"));
+      const DemRaster d(Opt(path, {}, kind));
+      double worst_gap = 0;
+      int tight = 0;
+      for (double cn = -55; cn <= 55; cn += 3.7) {
+        for (double ce = -65; ce <= 65; ce += 4.1) {
+          for (const double r : {0.0, 0.6, 2.5}) {
+            const double bound = d.UpperBound(cn, ce, r);
+            double highest = -INFINITY;
+            for (int k = 0; k < 25; ++k) {
+              const double a = 2 * 3.14159265358979 * k / 25, rr = r * ((k % 5) / 4.0);
+              highest = std::max(highest, d.Height(cn + rr * std::cos(a), ce + rr * std::sin(a), nullptr, nullptr));
+            }
+            REQUIRE(bound >= highest);
+            worst_gap = std::max(worst_gap, bound - highest);
+            // Bicubic adds Keys' overshoot, 0.28125 of the samples' spread (~6 m here).
+            if (bound - highest < (kind == DemInterpolation::kBicubic ? 3.5 : 1.5)) ++tight;
+          }
+        }
+      }
+      // Not a useless bound: most disks within 1.5 m (bicubic 3.5 m) of their highest point (the
+      // field's relief is ~6 m).
+      CHECK(tight > 0.8 * 31 * 33 * 3);
+      CHECK(worst_gap < (kind == DemInterpolation::kBicubic ? 8.0 : 6.0));
+    }
+  }
+  // No-data inside the disk's blocks: no bound (+inf), so the contact looks the feet up.
+  TiffSpec h;
+  h.h = [](double, double) { return -2600.0; };
+  h.nodata = -9999.0;
+  h.nodata_pixels = {{10, 10}};
+  const DemRaster hole(Opt(WriteTiff("bound_hole.tif", h), Eigen::Vector2d(1000.0 + 60.0, 5000.0 - 50.0)));
+  CHECK(std::isinf(hole.UpperBound(29.0, -39.0, 0.5)));
+  CHECK(hole.UpperBound(-20.0, 20.0, 0.5) == Approx(-2600.0));
+}

@@ -176,3 +176,38 @@ TEST_CASE("landing site under a footprint: slope of a plane exact, roughness of 
   CHECK(b.roughness == Approx(r.roughness).margin(1e-6));
   CHECK(b.slope == Approx(7.0 * std::numbers::pi / 180.0).margin(0.05));
 }
+
+TEST_CASE("upper bound of the ground under a disk: never below the height in it; exact for flat, a plane's "
+          "downhill-facing disk and a grid's highest node (what lets the contact skip the feet in flight)") {
+  GridTerrain g;
+  g.origin_north = -4.0;
+  g.origin_east = -4.0;
+  g.spacing_north = g.spacing_east = 1.0;
+  g.rows = g.cols = 9;
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 9; ++j) g.heights.push_back(0.1 * i - 0.05 * j + ((i == 4 && j == 5) ? 2.0 : 0.0));
+  const std::vector<TerrainModel> models = {
+      TerrainModel(FlatTerrain{-3.0}), TerrainModel(PlaneTerrain{1.0, 0.3, 0.7}),
+      TerrainModel(SinusoidTerrain{0.4, 2.0, 0.5, 0.1}), TerrainModel(g),
+      TerrainModel({PlaneTerrain{0.5, 0.1, 1.0}, SinusoidTerrain{0.2, 5.0, 0.0, 0.0}, g})};
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    INFO("model " << m);
+    for (double cn = -5; cn <= 5; cn += 0.9) {
+      for (double ce = -5; ce <= 5; ce += 1.1) {
+        for (const double r : {0.0, 0.4, 1.5}) {
+          const double bound = CalcTerrainUpperBound(models[m], cn, ce, r);
+          for (int k = 0; k < 24; ++k) {
+            const double a = 2 * std::numbers::pi * k / 24, rr = r * ((k % 4) / 3.0);
+            REQUIRE(bound >= CalcTerrainHeight(models[m], cn + rr * std::cos(a), ce + rr * std::sin(a)) - 1e-12);
+          }
+        }
+      }
+    }
+  }
+  CHECK(CalcTerrainUpperBound(models[0], 1.0, 2.0, 5.0) == -3.0);
+  // Plane: the uphill edge of the disk is the highest point, tan(slope) r above the centre.
+  const double uphill = CalcTerrainHeight(models[1], 2.0 - 0.8 * std::cos(0.7), 1.0 - 0.8 * std::sin(0.7));
+  CHECK(CalcTerrainUpperBound(models[1], 2.0, 1.0, 0.8) == Approx(uphill).epsilon(1e-12));
+  // Grid: a disk around the 2 m spike at node (4, 5) (N = 0, E = 1) is bounded by the spike.
+  CHECK(CalcTerrainUpperBound(models[3], 0.0, 1.0, 0.3) == Approx(0.4 - 0.25 + 2.0));
+}
