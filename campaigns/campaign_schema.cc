@@ -87,12 +87,14 @@ const config::Schema& CampaignSchema() {
   return schema;
 }
 
-PlannedCampaign PlanCampaign(const nlohmann::json& normalized_campaign, const std::string& file) {
+PlannedCampaign PlanCampaign(const nlohmann::json& normalized_campaign, const std::string& file,
+                             const std::vector<std::int64_t>& generation_runs) {
   // Where a frozen campaign's JSON becomes fields: a document not in the form the schema
   // normalises is refused with the file's name, as a bad campaign file is.
   try {
     PlannedCampaign planned;
     planned.spec = ReadCampaignSpec(normalized_campaign);
+    planned.spec.plan.sampling.generation_runs = generation_runs;
     planned.plan = dispersions::MakeRunPlan(planned.spec.plan, normalized_campaign.at("scenario"), file);
     return planned;
   } catch (const nlohmann::json::exception& e) {
@@ -102,8 +104,9 @@ PlannedCampaign PlanCampaign(const nlohmann::json& normalized_campaign, const st
   }
 }
 
-dispersions::RunPlan PlanOf(const nlohmann::json& normalized_campaign, const std::string& file) {
-  return PlanCampaign(normalized_campaign, file).plan;
+dispersions::RunPlan PlanOf(const nlohmann::json& normalized_campaign, const std::string& file,
+                            const std::vector<std::int64_t>& generation_runs) {
+  return PlanCampaign(normalized_campaign, file, generation_runs).plan;
 }
 
 LoadedCampaign LoadCampaign(const std::vector<std::string>& files,

@@ -12,6 +12,7 @@
 // same for every file layout that means the same runs and changes with any value that reaches them.
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -56,9 +57,15 @@ LoadedCampaign LoadCampaignDocument(config::Document doc, const std::string& fil
 /// The settings and plan of an already normalized campaign (a frozen campaign.json, named `file`
 /// in errors). Throws config::ConfigErrors as MakeRunPlan does, and naming `file` when the
 /// campaign is not in the normalized form (a campaign.json edited with its hash recomputed).
-PlannedCampaign PlanCampaign(const nlohmann::json& normalized_campaign, const std::string& file);
+/// `generation_runs`: the run count of each generation of a campaign grown by `rotorsweep extend`
+/// (dispersions::SamplingSpec::generation_runs; a latin_hypercube's plan depends on them), empty
+/// for one generation; a frozen campaign directory's plan is made by PlanCampaign(FrozenCampaign)
+/// (campaigns/store.h), which passes them.
+PlannedCampaign PlanCampaign(const nlohmann::json& normalized_campaign, const std::string& file,
+                             const std::vector<std::int64_t>& generation_runs = {});
 
 /// PlanCampaign(...).plan.
-dispersions::RunPlan PlanOf(const nlohmann::json& normalized_campaign, const std::string& file);
+dispersions::RunPlan PlanOf(const nlohmann::json& normalized_campaign, const std::string& file,
+                            const std::vector<std::int64_t>& generation_runs = {});
 
 }  // namespace rotorsweep::campaigns

@@ -692,7 +692,7 @@ int SlurmTaskMain(const SlurmTaskOptions& o) {
   PlannedCampaign planned;
   try {
     frozen = OpenCampaignDirectory(o.out_dir);
-    planned = PlanCampaign(frozen.campaign, (o.out_dir / "campaign.json").string());
+    planned = PlanFrozenCampaign(frozen);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rotorsweep slurm-task: %s\n", e.what());
     return kWorkerBadCampaign;

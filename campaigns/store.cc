@@ -18,6 +18,7 @@
 
 #include "campaigns/layout/atomic_file.h"
 #include "campaigns/layout/sha256.h"
+#include "core/config/error.h"
 #include "core/output/run_file.h"
 #include "core/version.h"
 
@@ -420,30 +421,46 @@ std::string ExtensionRefusal(const CampaignSpec& spec, int cells) {
   const dispersions::SamplingSpec& s = spec.plan.sampling;
   const std::string grow =
       "a design that can grow is /sampling/method = \"sobol\" (point i is the same whatever the run "
-      "count; balance is best at powers of two) or \"monte_carlo\" (each run its own counter-based "
-      "streams): run one into a new --out";
+      "count; balance is best at powers of two), \"monte_carlo\" (each run its own counter-based "
+      "streams) or \"latin_hypercube\" (grows by integer factors): run one into a new --out";
   switch (s.method) {
     case dispersions::SamplingMethod::kMonteCarlo:
     case dispersions::SamplingMethod::kSobol:
-      break;
     case dispersions::SamplingMethod::kLatinHypercube:
-      return "/sampling/method is latin_hypercube: a Latin hypercube of N runs puts one run in each of N "
-             "strata of every input, so its strata (and every value) depend on N; the first N runs of a "
-             "larger hypercube are not these ones, and these plus new ones are not a Latin hypercube of "
-             "the new size. Extending would have to redo every run; " + grow;
+      break;
     case dispersions::SamplingMethod::kGrid:
     case dispersions::SamplingMethod::kOneAtATime:
       return "/sampling/method is " + s.method_name + ": a fixed design, its runs are all it has; for a "
              "campaign to grow, " + grow;
   }
-  if (!spec.plan.correlations.empty() && spec.plan.correlation_method == dispersions::CorrelationMethod::kImanConover)
+  if (!spec.plan.correlations.empty() && spec.plan.correlation_method == dispersions::CorrelationMethod::kImanConover &&
+      s.method != dispersions::SamplingMethod::kLatinHypercube)
     return "/correlation_method is iman_conover: it reorders the whole sample to impose the rank "
-           "correlations, so a larger sample reorders the first runs too; /correlation_method = "
-           "\"gaussian_copula\" correlates each run on its own and can grow";
+           "correlations, so a larger " + s.method_name + " sample reorders the first runs too; "
+           "/correlation_method = \"gaussian_copula\" correlates each run on its own and can grow (a "
+           "latin_hypercube keeps iman_conover: each generation's new runs are reordered on their own)";
   if (cells > 1)
     return fmt::format("the campaign has {} trade cells: run ids are cell × runs per cell + j, so more runs "
                        "per cell would renumber every run after cell 0's; run the larger campaign into a "
                        "new --out", cells);
+  return "";
+}
+
+std::string ExtensionSizeRefusal(const CampaignSpec& spec, std::int64_t current, std::int64_t runs) {
+  if (runs > 100'000'000) return fmt::format("--runs {}: at most 1e8 runs per cell (as /sampling/runs)", runs);
+  if (runs <= current)
+    return fmt::format("--runs {}: the campaign has {} runs already; give more to extend it", runs, current);
+  const dispersions::SamplingSpec& s = spec.plan.sampling;
+  if (s.method != dispersions::SamplingMethod::kLatinHypercube) return "";
+  if (runs % current != 0)
+    return fmt::format("--runs {}: a Latin hypercube of {} runs grows only by an integer factor k >= 2 (each "
+                       "of its strata splits into k, and the new runs fill the empty ones; Tong 2006, "
+                       "Sallaberry, Helton & Hora 2008): give --runs {}, {}, {}, ... (k × {})",
+                       runs, current, 2 * current, 3 * current, 4 * current, current);
+  if (!spec.plan.correlations.empty() && spec.plan.correlation_method == dispersions::CorrelationMethod::kImanConover &&
+      runs - current < 3)
+    return fmt::format("--runs {}: iman_conover reorders each generation's new runs on their own and needs at "
+                       "least 3 of them; give --runs {} or more", runs, current * ((current + 2) / current + 1));
   return "";
 }
 
@@ -453,14 +470,11 @@ ClaimedCampaign ExtendCampaignDirectory(const fs::path& dir, std::int64_t runs,
   {
     // Refused before the lock is taken or anything is written.
     const FrozenCampaign frozen = OpenCampaignDirectory(dir);
-    const PlannedCampaign planned = PlanCampaign(frozen.campaign, file);
+    const PlannedCampaign planned = PlanFrozenCampaign(frozen);
     if (const std::string why = ExtensionRefusal(planned.spec, planned.plan.cells); !why.empty())
       throw StoreError(fmt::format("{}: cannot extend: {}", file, why), true);
-    if (runs > 100'000'000)
-      throw StoreError(fmt::format("--runs {}: at most 1e8 runs per cell (as /sampling/runs)", runs), true);
-    if (runs <= planned.plan.runs_per_cell)
-      throw StoreError(fmt::format("--runs {}: the campaign has {} runs already; give more to extend it", runs,
-                                   planned.plan.runs_per_cell), true);
+    if (const std::string why = ExtensionSizeRefusal(planned.spec, planned.plan.runs_per_cell, runs); !why.empty())
+      throw StoreError(why, true);
   }
   ClaimedCampaign claimed;
   if (held) {
@@ -474,10 +488,20 @@ ClaimedCampaign ExtendCampaignDirectory(const fs::path& dir, std::int64_t runs,
     claimed = ReclaimCampaignDirectory(dir);
   }
   FrozenCampaign& frozen = claimed.frozen;
-  const PlannedCampaign before = PlanCampaign(frozen.campaign, file);
+  const PlannedCampaign before = PlanFrozenCampaign(frozen);
   nlohmann::json grown = frozen.campaign;
   grown["sampling"]["runs"] = runs;
-  const PlannedCampaign after = PlanCampaign(grown, file);
+  std::vector<std::int64_t> grown_generations = frozen.GenerationRuns();
+  if (grown_generations.empty()) grown_generations.push_back(before.plan.runs_per_cell);
+  grown_generations.push_back(runs);
+  PlannedCampaign after;
+  try {
+    after = PlanCampaign(grown, file, grown_generations);
+  } catch (const config::ConfigErrors& e) {
+    // E.g. Iman-Conover on a few new runs whose scores happen to be collinear: a larger factor helps.
+    throw StoreError(fmt::format("{}: cannot extend to {} runs: the grown plan cannot be made: {}", file, runs,
+                                 e.what()), true);
+  }
   // The promise, checked rather than assumed: every run done keeps its inputs bit for bit.
   for (std::size_t i = 0; i < before.plan.rows.size(); ++i) {
     const dispersions::PlanRow& a = before.plan.rows[i];
@@ -511,6 +535,10 @@ ClaimedCampaign ExtendCampaignDirectory(const fs::path& dir, std::int64_t runs,
                                     {"runs", runs},
                                     {"chain", next.chain}};
   return claimed;
+}
+
+PlannedCampaign PlanFrozenCampaign(const FrozenCampaign& frozen) {
+  return PlanCampaign(frozen.campaign, CampaignPaths{frozen.dir}.CampaignFile().string(), frozen.GenerationRuns());
 }
 
 ClaimedCampaign ReclaimCampaignDirectory(const fs::path& dir) {

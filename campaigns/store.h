@@ -78,6 +78,13 @@ struct FrozenCampaign {
   bool legacy_hash = false;   // made before the hash left out analysis and description
   std::string tool_version, git_revision, created;
 
+  /// The runs per cell of each generation (dispersions::SamplingSpec::generation_runs); empty when
+  /// never extended.
+  std::vector<std::int64_t> GenerationRuns() const {
+    std::vector<std::int64_t> runs;
+    for (const Generation& g : generations) runs.push_back(g.runs);
+    return runs;
+  }
   std::filesystem::path RunPath(std::int64_t run_id) const { return CampaignPaths{dir}.Run(run_id); }
   std::filesystem::path LogPath(std::int64_t run_id) const { return CampaignPaths{dir}.Log(run_id); }
   std::filesystem::path JournalPath() const { return CampaignPaths{dir}.Journal(); }
@@ -107,6 +114,11 @@ void WritePlanFiles(const std::filesystem::path& dir, const dispersions::RunPlan
 /// definition, campaign_hash.h): only analysis and description may have changed since it was
 /// frozen. Throws StoreError (bad_input) if it is missing, unreadable or its runs' part changed.
 FrozenCampaign OpenCampaignDirectory(const std::filesystem::path& dir);
+
+/// The settings and run plan of the campaign in a directory, with its generations (PlanCampaign of
+/// frozen.campaign, named dir/campaign.json in errors). Every plan of a frozen campaign is made
+/// here: a grown latin_hypercube's runs depend on its generations. Throws as PlanCampaign.
+PlannedCampaign PlanFrozenCampaign(const FrozenCampaign& frozen);
 
 struct RunScan {
   std::set<std::int64_t> done;      // file opens, carries the hash, matches its journaled checksum
@@ -196,15 +208,21 @@ struct ClaimedCampaign {
 ClaimedCampaign ClaimCampaignDirectory(const std::filesystem::path& dir, const LoadedCampaign& loaded);
 
 /// Why the campaign `spec` (with `cells` trade cells) cannot grow by `rotorsweep extend` while its
-/// first runs stay as they are ("" when it can): only monte_carlo and sobol draw run i independently
-/// of the run count (samplers.h) — latin_hypercube strata depend on N, grid and one_at_a_time are
-/// fixed designs, Iman–Conover reorders the whole sample; a trade's run ids (cell * runs + j) would
-/// be renumbered. The text says why and which design can grow.
+/// first runs stay as they are ("" when it can): monte_carlo and sobol draw run i independently of
+/// the run count, a latin_hypercube grows by integer factors (ExtendedLatinHypercubeSample,
+/// samplers.h); grid and one_at_a_time are fixed designs; Iman–Conover reorders the whole sample
+/// (kept only by a latin_hypercube, which reorders each generation's new runs on their own); a
+/// trade's run ids (cell * runs + j) would be renumbered. The text says why and which design can grow.
 std::string ExtensionRefusal(const CampaignSpec& spec, int cells);
 
+/// Why `spec`, now with `current` runs per cell, cannot grow to `runs` ("" when it can): not more
+/// than now, more than 1e8, and for a latin_hypercube not an integer multiple of `current` (the
+/// text names the valid sizes) or, with iman_conover, fewer than 3 new runs.
+std::string ExtensionSizeRefusal(const CampaignSpec& spec, std::int64_t current, std::int64_t runs);
+
 /// Grows the campaign in `dir` to `runs` runs per cell (`rotorsweep extend`): opens it, refuses
-/// (StoreError, bad_input) a design that cannot grow (ExtensionRefusal) or `runs` not above the
-/// current count, claims it (as ReclaimCampaignDirectory), checks that the first rows of the grown
+/// (StoreError, bad_input) a design that cannot grow (ExtensionRefusal) or a count it cannot grow
+/// to (ExtensionSizeRefusal), claims it (as ReclaimCampaignDirectory), checks that the first rows of the grown
 /// plan are those of the current plan bit for bit (else refuses: nothing written), then writes
 /// plan.csv, plan.json and last campaign.json with the new generation appended (atomically). The
 /// journal event ({"event": "campaign_extended", generation, runs_before, runs, chain}) is left in

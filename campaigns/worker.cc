@@ -212,7 +212,7 @@ int WorkerMain(const std::filesystem::path& out_dir, std::int64_t run_id, int at
   PlannedCampaign planned;
   try {
     frozen = OpenCampaignDirectory(out_dir);
-    planned = PlanCampaign(frozen.campaign, (out_dir / "campaign.json").string());
+    planned = PlanFrozenCampaign(frozen);
   } catch (const std::exception& e) {
     PrintStderr("worker: {}\n", e.what());
     return kWorkerBadCampaign;

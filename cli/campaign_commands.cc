@@ -217,6 +217,13 @@ void CheckCanRunUntilDecided(const campaigns::LoadedCampaign& loaded) {
     throw config::ConfigErrors({config::ConfigError{
         loaded.file, "/sampling/method", "--until-decided adds runs, which this campaign cannot: " + why}});
   }
+  if (loaded.spec.plan.sampling.method == dispersions::SamplingMethod::kLatinHypercube) {
+    throw config::ConfigErrors({config::ConfigError{
+        loaded.file, "/sampling/method",
+        "--until-decided grows the campaign to geometrically spaced looks, and a latin_hypercube grows only "
+        "by integer factors (rotorsweep extend DIR --runs k×N); use /sampling/method = \"sobol\" or "
+        "\"monte_carlo\" for --until-decided"}});
+  }
 }
 
 // The sequential plan of the directory (the journal's last sequential_plan, with the decisions of
@@ -327,7 +334,7 @@ int UntilDecided(campaigns::ClaimedCampaign claimed, campaigns::PlannedCampaign 
       return code;
     }
     claimed = campaigns::ExtendCampaignDirectory(dir, next, std::move(claimed.lock));
-    planned = campaigns::PlanCampaign(claimed.frozen.campaign, (dir / "campaign.json").string());
+    planned = campaigns::PlanFrozenCampaign(claimed.frozen);
     code = Supervise(claimed, planned.spec, planned.plan, options, true);
   }
 }
@@ -386,7 +393,7 @@ int Extend(const CampaignOptions& options) {
     CheckBackendOptions(options, options.dir, true);
     const campaigns::ClaimedCampaign claimed = campaigns::ExtendCampaignDirectory(options.dir, options.runs);
     const campaigns::PlannedCampaign planned =
-        campaigns::PlanCampaign(claimed.frozen.campaign, (claimed.frozen.dir / "campaign.json").string());
+        campaigns::PlanFrozenCampaign(claimed.frozen);
     fmt::print("extended   {} to {} runs: generation {}; the {} runs done are kept\n", options.dir,
                planned.plan.runs_per_cell, claimed.frozen.generation(),
                claimed.extended->value("runs_before", std::int64_t{0}));
@@ -440,7 +447,7 @@ int RunCampaign(const CampaignOptions& options) {
     const campaigns::PlannedCampaign planned =
         claimed.frozen.generations.empty()
             ? campaigns::PlannedCampaign{loaded.spec, loaded.plan}
-            : campaigns::PlanCampaign(claimed.frozen.campaign, (claimed.frozen.dir / "campaign.json").string());
+            : campaigns::PlanFrozenCampaign(claimed.frozen);
     if (!options.until_decided) return Supervise(claimed, planned.spec, planned.plan, options, claimed.continued);
     return UntilDecided(std::move(claimed), planned, options);
   });
@@ -457,8 +464,7 @@ int Resume(const CampaignOptions& options) {
     }
     CheckBackendOptions(options, options.dir, true);
     const campaigns::ClaimedCampaign claimed = campaigns::ReclaimCampaignDirectory(options.dir);
-    const campaigns::PlannedCampaign planned = campaigns::PlanCampaign(
-        claimed.frozen.campaign, (claimed.frozen.dir / "campaign.json").string());
+    const campaigns::PlannedCampaign planned = campaigns::PlanFrozenCampaign(claimed.frozen);
     return Supervise(claimed, planned.spec, planned.plan, options, true);
   });
 }
@@ -467,7 +473,7 @@ int Status(const CampaignOptions& options) {
   return Guarded("status", [&] {
     const campaigns::FrozenCampaign frozen = campaigns::OpenCampaignDirectory(options.dir);
     const dispersions::RunPlan plan =
-        campaigns::PlanOf(frozen.campaign, (frozen.dir / "campaign.json").string());
+        campaigns::PlanFrozenCampaign(frozen).plan;
     const campaigns::CampaignStatus s = campaigns::ReadStatus(frozen, plan);
     std::int64_t failed = 0;
     for (const auto& [k, n] : s.failed_without_file) failed += n;
@@ -514,7 +520,7 @@ int Rerun(const CampaignOptions& options) {
     CheckRerunOut(options.out, options.force);
     const campaigns::FrozenCampaign frozen = campaigns::OpenCampaignDirectory(options.dir);
     const campaigns::PlannedCampaign planned =
-        campaigns::PlanCampaign(frozen.campaign, (frozen.dir / "campaign.json").string());
+        campaigns::PlanFrozenCampaign(frozen);
     const dispersions::RunPlan& plan = planned.plan;
     const nlohmann::json scenario = campaigns::RunScenario(frozen, plan, options.run_id, options.sets);  // bad input: exit 2
     if (!options.sets.empty()) {

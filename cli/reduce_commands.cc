@@ -23,7 +23,7 @@ namespace {
 // SHA-256 journaled when it was written (resume redoes such a file).
 void CheckIntegrity(const std::filesystem::path& dir) {
   const campaigns::FrozenCampaign frozen = campaigns::OpenCampaignDirectory(dir);
-  const dispersions::RunPlan plan = campaigns::PlanOf(frozen.campaign, (dir / "campaign.json").string());
+  const dispersions::RunPlan plan = campaigns::PlanFrozenCampaign(frozen).plan;
   std::vector<std::int64_t> ids;
   ids.reserve(plan.rows.size());
   for (const auto& row : plan.rows) ids.push_back(row.run_id);

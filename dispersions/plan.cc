@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "core/math/constants.h"
+#include "core/config/display_unit.h"
 #include "core/config/error.h"
 #include "core/config/schema.h"
 #include "core/config/text.h"
@@ -375,7 +376,7 @@ struct DispersionTable {
   std::map<std::string, int> corr_dim;  // correlatable pointer -> dimension
 
   void AddOutput(const std::string& pointer, const std::string& name, const Schema* target) {
-    outputs.push_back({{name, pointer, Unit(*target), "dispersion"}, target});
+    outputs.push_back({{name, pointer, Unit(*target), "dispersion", "", 1.0}, target});
   }
   void AddDim(const std::string& pointer, std::uint64_t index) {
     dims.push_back({"dispersion:" + pointer, index});
@@ -631,7 +632,7 @@ std::vector<TradeVar> ReadTrade(const std::vector<TradeVariableSpec>& variables,
                              v.pointer, target->TypeName()));
       continue;
     }
-    TradeVar tv{{InputName(v.pointer), v.pointer, Unit(*target), "trade"}, target, {}};
+    TradeVar tv{{InputName(v.pointer), v.pointer, Unit(*target), "trade", "", 1.0}, target, {}};
     bool ok = true;
     for (std::size_t k = 0; k < v.values.size(); ++k) {
       const std::string at = where + "/values/" + std::to_string(k);
@@ -745,7 +746,16 @@ Eigen::MatrixXd SampleUniform(const PlanSpec& spec, const DispersionTable& table
   try {
     switch (s.method) {
       case SamplingMethod::kMonteCarlo: u = MonteCarloSample(s.seed, s.runs, table.dims); break;
-      case SamplingMethod::kLatinHypercube: u = LatinHypercubeSample(s.seed, s.runs, table.dims); break;
+      case SamplingMethod::kLatinHypercube:
+        if (s.generation_runs.size() > 1) {
+          if (s.generation_runs.back() != s.runs)
+            throw std::invalid_argument(fmt::format("latin_hypercube: the generations end at {} runs, not {}",
+                                                    s.generation_runs.back(), s.runs));
+          u = ExtendedLatinHypercubeSample(s.seed, s.generation_runs, table.dims);
+        } else {
+          u = LatinHypercubeSample(s.seed, s.runs, table.dims);
+        }
+        break;
       case SamplingMethod::kSobol: u = SobolSample(s.seed, s.runs, table.dims, s.scramble); break;
       case SamplingMethod::kGrid: {
         std::vector<std::vector<double>> lv;
@@ -775,11 +785,23 @@ Eigen::MatrixXd SampleUniform(const PlanSpec& spec, const DispersionTable& table
         break;
     }
     if (!corr.cols.empty()) {
-      Eigen::MatrixXd sub(u.rows(), static_cast<Eigen::Index>(corr.cols.size()));
-      for (std::size_t k = 0; k < corr.cols.size(); ++k) sub.col(static_cast<Eigen::Index>(k)) = u.col(corr.cols[k]);
-      sub = spec.correlation_method == CorrelationMethod::kImanConover ? ImanConover(sub, corr.target)
-                                                                      : GaussianCopula(sub, corr.target);
-      for (std::size_t k = 0; k < corr.cols.size(); ++k) u.col(corr.cols[k]) = sub.col(static_cast<Eigen::Index>(k));
+      // Iman-Conover reorders the rows it is given: a grown hypercube's generations one by one, so
+      // the runs of earlier generations keep their order (Sallaberry, Helton & Hora 2008). The
+      // copula works row by row, so blocks change nothing for it.
+      std::vector<std::int64_t> ends = {u.rows()};
+      if (s.method == SamplingMethod::kLatinHypercube && s.generation_runs.size() > 1) ends = s.generation_runs;
+      std::int64_t begin = 0;
+      for (const std::int64_t end : ends) {
+        const Eigen::Index rows = end - begin;
+        Eigen::MatrixXd sub(rows, static_cast<Eigen::Index>(corr.cols.size()));
+        for (std::size_t k = 0; k < corr.cols.size(); ++k)
+          sub.col(static_cast<Eigen::Index>(k)) = u.col(corr.cols[k]).segment(begin, rows);
+        sub = spec.correlation_method == CorrelationMethod::kImanConover ? ImanConover(sub, corr.target)
+                                                                        : GaussianCopula(sub, corr.target);
+        for (std::size_t k = 0; k < corr.cols.size(); ++k)
+          u.col(corr.cols[k]).segment(begin, rows) = sub.col(static_cast<Eigen::Index>(k));
+        begin = end;
+      }
     }
   } catch (const std::invalid_argument& e) {
     throw config::ConfigErrors({ConfigError{file, "/sampling", e.what()}});
@@ -876,7 +898,24 @@ RunPlan MakeRunPlan(const PlanSpec& spec, const json& base, const std::string& f
   const Eigen::MatrixXd u = SampleUniform(spec, table, corr, file);
   const std::vector<std::vector<double>> values = DispersionValues(table, u, errors);
   if (!errors.list.empty()) throw config::ConfigErrors(std::move(errors.list));
-  return AssemblePlan(table, trade, values, spec.sampling.seed, file);
+  RunPlan plan = AssemblePlan(table, trade, values, spec.sampling.seed, file);
+  // The units the campaign wrote, for people (plan.csv); plan.json and every run stay SI.
+  json written = {{"dispersions", spec.dispersions}, {"trade", {{"variables", json::array()}}}};
+  for (const TradeVariableSpec& t : spec.trade)
+    written["trade"]["variables"].push_back({{"pointer", t.pointer}, {"values", t.values}});
+  const std::map<std::string, std::string> user_units = config::UserUnitsByPointer(written);
+  for (PlanInput& in : plan.inputs) {
+    // A cone's or rotation's component ".../0" takes the unit written for its vector.
+    std::string pointer = in.pointer;
+    auto it = user_units.find(pointer);
+    if (it == user_units.end() && pointer.size() > 2 && pointer[pointer.size() - 2] == '/')
+      it = user_units.find(pointer.substr(0, pointer.size() - 2));
+    const config::DisplayUnit shown = config::ChooseDisplayUnit(in.unit, it == user_units.end() ? "" : it->second);
+    in.shown_unit = shown.symbol;
+    // The SI value of one shown unit as a reader of plan.csv computes it from the header.
+    in.shown_scale = shown.symbol.empty() ? 1.0 : config::ParseQuantity("1 " + shown.symbol).value_si;
+  }
+  return plan;
 }
 
 json ApplyRun(const json& base, const RunPlan& plan, const PlanRow& row) {
@@ -912,11 +951,16 @@ void WritePlanCsv(const std::string& path, const RunPlan& plan) {
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   if (!f) throw std::runtime_error(fmt::format("WritePlanCsv: cannot open \"{}\" for writing", path));
   std::string line = "run_id,cell,seed";
-  for (const PlanInput& in : plan.inputs) line += "," + in.name;
+  std::vector<config::DisplayUnit> shown;
+  for (const PlanInput& in : plan.inputs) {
+    line += in.shown_unit.empty() ? fmt::format(",{}", in.name) : fmt::format(",{} [{}]", in.name, in.shown_unit);
+    shown.push_back({in.shown_unit, in.shown_scale});
+  }
   f << line << '\n';
   for (const PlanRow& r : plan.rows) {
     line = fmt::format("{},{},{}", r.run_id, r.cell, r.seed);
-    for (double v : r.values) line += fmt::format(",{:.17g}", v);
+    for (std::size_t i = 0; i < r.values.size(); ++i)
+      line += fmt::format(",{}", config::FormatExactInUnit(r.values[i], i < shown.size() ? shown[i] : config::DisplayUnit{"", 1.0}));
     f << line << '\n';
   }
   f.flush();

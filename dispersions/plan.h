@@ -10,7 +10,11 @@
 // the number of workers, on other dispersions (added, removed, reordered) or on N (runs 0..N-1 of
 // an N-run campaign are those of a 2N-run one) for monte_carlo, sobol (index-based; see
 // samplers.h for the Sobol' dimension caveat) and the Gaussian copula. latin_hypercube and
-// iman_conover need the whole sample and are not extension-stable. Trade cell k, run j uses the
+// iman_conover need the whole sample: a plain hypercube of 2N runs is another design than one of
+// N. A latin_hypercube grown by `rotorsweep extend` (SamplingSpec::generation_runs, each count an
+// integer multiple of the one before) keeps its first runs: ExtendedLatinHypercubeSample
+// (samplers.h) fills the empty fine strata, and iman_conover is then applied to each generation's
+// new rows on their own (Sallaberry, Helton & Hora 2008), never to the runs before them. Trade cell k, run j uses the
 // draws of cell 0, run j (common random numbers); global run id = k * runs_per_cell + j.
 //
 // Input names: the pointer without its leading "/" and with "/" replaced by "."
@@ -50,6 +54,11 @@ struct SamplingSpec {
   bool scramble = false;    // sobol: scrambled points
   std::int64_t levels = 0;  // grid: quantile levels per continuous input
   double low = 0, high = 0; // one_at_a_time: low and high quantiles
+  // latin_hypercube grown by `rotorsweep extend`: the runs per cell of each generation, first the
+  // frozen /sampling/runs, last == runs, each an integer multiple of the one before. Not a field
+  // of the campaign file: set from campaign.json's "generations" (campaigns/store.h). Empty: one
+  // generation of `runs`.
+  std::vector<std::int64_t> generation_runs;
 };
 
 /// One /correlations item (CorrelationsSchema).
@@ -79,6 +88,10 @@ struct PlanInput {
   std::string pointer;  // scenario JSON pointer the value is written to
   std::string unit;     // SI symbol of the value ("m/s"; "" dimensionless)
   std::string kind;     // "dispersion" | "trade"
+  // How people read it (plan.csv, `rotorsweep sample`): the unit the campaign wrote for this input,
+  // else degrees for an angle, else `unit` (config::ChooseDisplayUnit); shown = SI / shown_scale.
+  std::string shown_unit;
+  double shown_scale = 1.0;
 };
 
 struct PlanRow {
@@ -110,8 +123,11 @@ RunPlan MakeRunPlan(const PlanSpec& spec, const nlohmann::json& base_scenario,
 nlohmann::json ApplyRun(const nlohmann::json& base_scenario, const RunPlan& plan,
                         const PlanRow& row);
 
-/// plan.csv: header "run_id,cell,seed,<input names>", one row per run, values in SI (17
-/// significant digits). Throws std::runtime_error naming the path when it cannot be written.
+/// plan.csv: header "run_id,cell,seed,<input name> [<shown unit>]..." (no brackets for a number),
+/// one row per run, each value in the input's shown unit (PlanInput::shown_unit: the campaign's,
+/// "2400" rpm) as the shortest decimal that reads back to the SI value bit for bit when multiplied
+/// by the unit's SI value (config::FormatExactInUnit; ReadPlanCsvHeader undoes the header). Throws
+/// std::runtime_error naming the path when it cannot be written.
 void WritePlanCsv(const std::string& path, const RunPlan& plan);
 
 /// plan.json: {"runs", "runs_per_cell", "cells", "seed", "inputs": [{name, pointer, unit, kind}],

@@ -62,8 +62,12 @@ Eigen::MatrixXd MonteCarloSample(std::uint64_t seed, std::int64_t runs,
   return u;
 }
 
-Eigen::MatrixXd LatinHypercubeSample(std::uint64_t seed, std::int64_t runs,
-                                     const std::vector<UniformDimension>& dims) {
+namespace {
+
+// The generation-0 hypercube; `strata` (when given) receives the stratum of run i in dimension d at
+// [d * stride + i].
+Eigen::MatrixXd LatinHypercube(std::uint64_t seed, std::int64_t runs, const std::vector<UniformDimension>& dims,
+                               std::vector<std::int64_t>* strata, std::int64_t stride) {
   RequireRuns(runs, "latin_hypercube");
   Eigen::MatrixXd u = MonteCarloSample(seed, runs, dims);  // the jitter within each stratum
   std::vector<std::int64_t> perm(static_cast<std::size_t>(runs));
@@ -80,6 +84,78 @@ Eigen::MatrixXd LatinHypercubeSample(std::uint64_t seed, std::int64_t runs,
     for (std::int64_t i = 0; i < runs; ++i) {
       const auto c = static_cast<Eigen::Index>(d);
       u(i, c) = (static_cast<double>(perm[i]) + u(i, c)) / static_cast<double>(runs);
+      if (strata) (*strata)[d * static_cast<std::size_t>(stride) + static_cast<std::size_t>(i)] = perm[i];
+    }
+  }
+  return u;
+}
+
+// floor(v * n) as an integer, clamped to [0, n - 1].
+std::int64_t StratumOf(double v, std::int64_t n) {
+  const double m = std::floor(v * static_cast<double>(n));
+  return std::clamp<std::int64_t>(static_cast<std::int64_t>(m), 0, n - 1);
+}
+
+}  // namespace
+
+Eigen::MatrixXd LatinHypercubeSample(std::uint64_t seed, std::int64_t runs,
+                                     const std::vector<UniformDimension>& dims) {
+  return LatinHypercube(seed, runs, dims, nullptr, 0);
+}
+
+Eigen::MatrixXd ExtendedLatinHypercubeSample(std::uint64_t seed,
+                                             const std::vector<std::int64_t>& generation_runs,
+                                             const std::vector<UniformDimension>& dims) {
+  if (generation_runs.empty()) throw std::invalid_argument("latin_hypercube: no generation run counts");
+  RequireRuns(generation_runs.front(), "latin_hypercube");
+  for (std::size_t g = 1; g < generation_runs.size(); ++g) {
+    const std::int64_t before = generation_runs[g - 1], n = generation_runs[g];
+    if (n <= before || n % before != 0) {
+      throw std::invalid_argument("latin_hypercube: generation " + std::to_string(g) + " has " +
+                                  std::to_string(n) + " runs, not an integer multiple (k >= 2) of the " +
+                                  std::to_string(before) + " before it");
+    }
+  }
+  const std::int64_t total = generation_runs.back();
+  const auto n_dims = static_cast<Eigen::Index>(dims.size());
+  // strata[d * total + i]: the stratum of run i in dimension d at the current generation's level.
+  std::vector<std::int64_t> strata(static_cast<std::size_t>(total) * dims.size(), 0);
+  Eigen::MatrixXd u(total, n_dims);
+  u.topRows(generation_runs.front()) = LatinHypercube(seed, generation_runs.front(), dims, &strata, total);
+  std::vector<char> occupied;
+  std::vector<std::int64_t> empty;
+  for (std::size_t g = 1; g < generation_runs.size(); ++g) {
+    const std::int64_t before = generation_runs[g - 1], n = generation_runs[g], k = n / before;
+    for (Eigen::Index d = 0; d < n_dims; ++d) {
+      const UniformDimension& dim = dims[static_cast<std::size_t>(d)];
+      std::int64_t* st = strata.data() + static_cast<std::size_t>(d) * static_cast<std::size_t>(total);
+      // Each existing point's fine stratum, inside the k fine strata of its coarse one.
+      occupied.assign(static_cast<std::size_t>(n), 0);
+      for (std::int64_t i = 0; i < before; ++i) {
+        st[i] = std::clamp(StratumOf(u(i, d), n), st[i] * k, st[i] * k + k - 1);
+        occupied[static_cast<std::size_t>(st[i])] = 1;
+      }
+      empty.clear();
+      for (std::int64_t m = 0; m < n; ++m)
+        if (!occupied[static_cast<std::size_t>(m)]) empty.push_back(m);
+      // The empty strata in random order (Fisher-Yates keyed by seed, generation, dimension).
+      const random::RandomStream s(seed, static_cast<std::uint64_t>(g),
+                                   dim.stream + ":lhs:" + std::to_string(dim.index));
+      for (auto j = static_cast<std::int64_t>(empty.size()) - 1; j > 0; --j) {
+        const auto r = static_cast<std::int64_t>(
+            Bounded(s.U64At(static_cast<std::uint64_t>(j)), static_cast<std::uint64_t>(j + 1)));
+        std::swap(empty[static_cast<std::size_t>(j)], empty[static_cast<std::size_t>(r)]);
+      }
+      for (std::int64_t i = before; i < n; ++i) {
+        const std::int64_t m = empty[static_cast<std::size_t>(i - before)];
+        const double jitter = random::RandomStream(seed, static_cast<std::uint64_t>(i), dim.stream).UniformAt(dim.index);
+        double v = (static_cast<double>(m) + jitter) / static_cast<double>(n);
+        // Round-off must not carry a point across its stratum's edge.
+        while (StratumOf(v, n) > m || !(v < 1)) v = std::nextafter(v, 0.0);
+        while (StratumOf(v, n) < m || !(v > 0)) v = std::nextafter(v, 1.0);
+        u(i, d) = v;
+        st[i] = m;
+      }
     }
   }
   return u;

@@ -13,6 +13,20 @@
 //                    Exactly one point per stratum [k/N, (k+1)/N) in every dimension. NOT
 //                    extension-stable: the strata depend on N, so a campaign of 2N runs is a new
 //                    design. Columns stay independent of other dimensions.
+//   latin_hypercube, grown by integer factors (ExtendedLatinHypercubeSample; `rotorsweep extend`):
+//                    Tong 2006, "Refinement strategies for stratified sampling methods" (RESS 91,
+//                    1257-1265) and Sallaberry, Helton & Hora 2008, "Extension of Latin hypercube
+//                    samples with correlated variables" (RESS 93, 1047-1059). Generation 0 is the
+//                    hypercube above of N_0 runs, bit for bit. Generation g grows N_{g-1} runs to
+//                    N_g = k N_{g-1}: in every dimension each existing point lies in one of the N_g
+//                    fine strata [m/N_g, (m+1)/N_g) (exactly one per fine stratum, since each coarse
+//                    stratum splits into k fine ones); the N_g - N_{g-1} new runs take exactly the
+//                    fine strata left empty, in the order of a Fisher-Yates permutation drawn from
+//                    RandomStream(seed, g, name_d + ":lhs:" + index_d) (so pairing across dimensions
+//                    is random and independent per dimension), each jittered inside its stratum by
+//                    its own Monte Carlo draw J(i, d) as in generation 0. The union is a Latin
+//                    hypercube of N_g runs, and rows 0..N_{g-1}-1 are the previous generation's
+//                    rows bit for bit (they are never recomputed differently).
 //   sobol            Sobol' points (Boost.Random sobol: Joe-Kuo direction numbers), point 0 the
 //                    origin, point i the i-th of the sequence; scrambled by a random linear matrix
 //                    scramble and a digital shift (Matousek 1998; Owen 2003's "LMS + shift"): for
@@ -46,6 +60,15 @@ Eigen::MatrixXd MonteCarloSample(std::uint64_t seed, std::int64_t runs,
 
 Eigen::MatrixXd LatinHypercubeSample(std::uint64_t seed, std::int64_t runs,
                                      const std::vector<UniformDimension>& dims);
+
+/// The Latin hypercube of `generation_runs.back()` runs grown through the run counts
+/// `generation_runs` = {N_0, N_1, ...} (each a multiple of the one before; see above). A single
+/// count is LatinHypercubeSample. Rows N_{g-1}..N_g-1 are generation g. Throws
+/// std::invalid_argument when the list is empty, a count is < 1, or a count is not a multiple
+/// (> 1 times) of the one before.
+Eigen::MatrixXd ExtendedLatinHypercubeSample(std::uint64_t seed,
+                                             const std::vector<std::int64_t>& generation_runs,
+                                             const std::vector<UniformDimension>& dims);
 
 /// The unscrambled Sobol' points 0..runs-1 in [0, 1)^dims (point 0 is the origin).
 Eigen::MatrixXd SobolPoints(std::int64_t runs, int dims);

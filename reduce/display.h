@@ -14,22 +14,17 @@
 #include <string>
 #include <vector>
 
+#include "core/config/display_unit.h"
 #include "reduce/results.h"
 
 namespace rotorsweep::reduce {
 
 struct ReduceResult;  // reduce/reduce.h
 
-// The shown unit of a column whose SI unit is `si_unit` ("rad", "m/s", "" for a number), given the
-// unit the user wrote for it ("" when none). A user unit of another dimension than si_unit, or one
-// that does not parse, is ignored.
-DisplayUnit ChooseDisplayUnit(const std::string& si_unit, const std::string& user_unit);
-
-// The unit symbol of the first quantity string ("2400 rpm" -> "rpm") under each input pointer of
-// the normalised campaign: trade variables' values, then each dispersion's parameters (nested
-// objects such as a wind's "speed" included; a wind's direction pointer gets no unit: it is drawn
-// in radians). Pointer -> symbol.
-std::map<std::string, std::string> UserUnitsByPointer(const nlohmann::json& campaign);
+// ChooseDisplayUnit (the shown unit of a column) and UserUnitsByPointer (the unit the campaign wrote
+// for each input): core/config/display_unit.h, one copy with plan.csv's units.
+using config::ChooseDisplayUnit;
+using config::UserUnitsByPointer;
 
 // "2400", "0.012", "-1.5e-05": six significant digits, no trailing zeros.
 std::string FormatShown(double value_shown);

@@ -21,6 +21,7 @@
 #include "campaigns/layout/atomic_file.h"
 #include "campaigns/layout/campaign_hash.h"
 #include "campaigns/layout/layout.h"
+#include "core/config/units.h"
 #include "core/output/run_file.h"
 #include "reduce/analysis_check.h"
 #include "reduce/display.h"
@@ -326,7 +327,26 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
     if (header.size() < 3 || header[0] != "run_id" || header[1] != "cell")
       throw NotACampaignError(fmt::format("{}: header must start with run_id,cell,seed",
                                           paths.PlanCsv().string()));
-    for (std::size_t c = 3; c < header.size(); ++c) table.inputs.push_back({header[c], "", "", "dispersion", {}});
+    // "name [unit]": the value in the unit the campaign wrote (plan.csv is for people too); SI value
+    // = value × the unit's SI value, bit for bit as written (config::FormatExactInUnit). A plan of
+    // an older directory has bare names and SI values.
+    std::vector<double> to_si;
+    for (std::size_t c = 3; c < header.size(); ++c) {
+      std::string name = header[c];
+      double scale = 1.0;
+      if (const auto open = name.rfind(" ["); open != std::string::npos && name.back() == ']') {
+        const std::string unit = name.substr(open + 2, name.size() - open - 3);
+        name.resize(open);
+        try {
+          scale = config::ParseQuantity("1 " + unit).value_si;
+        } catch (const std::exception&) {
+          throw NotACampaignError(fmt::format("{}: column \"{}\": unit \"{}\" is not a unit", paths.PlanCsv().string(),
+                                              header[c], unit));
+        }
+      }
+      table.inputs.push_back({name, "", "", "dispersion", {}});
+      to_si.push_back(scale);
+    }
     while (std::getline(in, line)) {
       if (line.empty() || line == "\r") continue;
       const auto f = campaigns::SplitCsvLine(line);
@@ -338,7 +358,7 @@ ReduceResult Reduce(const fs::path& dir, const ReduceOptions& options) {
       ids.push_back(static_cast<std::int64_t>(id));
       cells.push_back(f.size() > 1 && std::isfinite(ParseNumber(f[1])) ? static_cast<std::int64_t>(ParseNumber(f[1])) : 0);
       std::vector<double> v(table.inputs.size(), NAN);
-      for (std::size_t c = 3; c < f.size() && c - 3 < v.size(); ++c) v[c - 3] = ParseNumber(f[c]);
+      for (std::size_t c = 3; c < f.size() && c - 3 < v.size(); ++c) v[c - 3] = ParseNumber(f[c]) * to_si[c - 3];
       plan_inputs.push_back(std::move(v));
     }
   } else {

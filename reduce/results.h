@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/config/display_unit.h"
 #include "reduce/stats.h"
 
 namespace rotorsweep::reduce {
@@ -118,11 +119,9 @@ struct CellCounts {
   int done = 0, failed = 0, missing = 0, skipped = 0, attempted = 0, landed = 0;
 };
 
-// How a person reads a quantity: shown = SI / scale, with `symbol` (reduce/display.h).
-struct DisplayUnit {
-  std::string symbol;  // ASCII as the user wrote it ("rpm", "kg/m^3", "deg"); "" for a number
-  double scale = 1.0;  // SI value of one `symbol`
-};
+// How a person reads a quantity: shown = SI / scale, with `symbol` (core/config/display_unit.h,
+// one copy with plan.csv's units).
+using DisplayUnit = config::DisplayUnit;
 
 // One trade variable of a cell, as the user wrote its unit.
 struct DesignValue {

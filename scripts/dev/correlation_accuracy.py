@@ -36,7 +36,7 @@ for method in ("monte_carlo", "latin_hypercube", "sobol"):
                                 "--out", os.path.join(d, "plan")], check=True, stdout=subprocess.DEVNULL)
                 with open(os.path.join(d, "plan", "plan.csv")) as f:
                     rows = list(csv.reader(line for line in f if not line.startswith("#")))
-            head = rows[0]
+            head = [h.split(" [")[0] for h in rows[0]]  # "name [unit]" (plan.csv is in the campaign's units)
             ia = head.index(a[1:].replace("/", "."))
             ib = head.index(b[1:].replace("/", "."))
             x = np.array([float(r[ia]) for r in rows[1:]])

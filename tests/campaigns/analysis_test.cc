@@ -211,7 +211,7 @@ TEST_CASE("reduce takes each run's inputs from its own file, not from an edited 
     for (std::string line; std::getline(in, line);) lines.push_back(line);
   }
   const std::vector<std::string> header = SplitCsvLine(lines.at(0));
-  const auto column = std::find(header.begin(), header.end(), "environment.wind.speed") - header.begin();
+  const auto column = std::find(header.begin(), header.end(), "environment.wind.speed [m/s]") - header.begin();
   REQUIRE(column < static_cast<long>(header.size()));
   std::vector<std::string> row = SplitCsvLine(lines.at(2));
   REQUIRE(row.at(0) == "1");

@@ -6,11 +6,14 @@
 #include <sys/stat.h>
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <set>
+#include <sstream>
 #include <variant>
 
 #include "campaign_fixture.h"
+#include "campaigns/layout/layout.h"
 #include "core/output/run_file.h"
 
 namespace rotorsweep::campaigns::testing {
@@ -127,31 +130,179 @@ TEST_CASE("extend: sobol keeps its runs bit for bit and not recomputed; the plan
   CheckExtension("sobol");
 }
 
-TEST_CASE("extend: a Latin hypercube is refused with the reason and a design that can grow", "[workflow]") {
+// plan.csv's rows as numbers (run_id, cell, seed, inputs...).
+std::vector<std::vector<double>> PlanNumbers(const fs::path& dir) {
+  std::vector<std::vector<double>> rows;
+  for (const std::string& line : PlanLines(dir)) {
+    std::vector<double> row;
+    std::istringstream in(line);
+    std::string field;
+    while (std::getline(in, field, ',')) row.push_back(std::stod(field));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// Whether the first n rows of plan.csv hold each of n equal-probability strata of both inputs of
+// TinyCampaign exactly once: density normal(0.014, 0.0005) kg/m^3, wind speed uniform(0, 3) m/s.
+bool IsLatinHypercube(const std::vector<std::vector<double>>& rows, std::size_t n) {
+  std::set<long> density, wind;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u_density = 0.5 * std::erfc(-(rows[i][3] - 0.014) / 0.0005 / std::sqrt(2.0));
+    density.insert(static_cast<long>(std::floor(u_density * static_cast<double>(n))));
+    wind.insert(static_cast<long>(std::floor(rows[i][4] / 3.0 * static_cast<double>(n))));
+  }
+  return density.size() == n && wind.size() == n && *density.begin() >= 0 &&
+         *density.rbegin() < static_cast<long>(n) && *wind.rbegin() < static_cast<long>(n);
+}
+
+TEST_CASE("extend: a Latin hypercube grows by integer factors into a Latin hypercube of the new size; "
+          "its runs are kept bit for bit and not recomputed (Sallaberry, Helton & Hora 2008)", "[workflow]") {
   TempDir tmp("extend-lhs");
-  nlohmann::json c = TinyCampaign(4, 1.0);
+  nlohmann::json c = TinyCampaign(3, 1.0);
   c["sampling"]["method"] = "latin_hypercube";
   const fs::path file = WriteJson(tmp / "c.json", c);
   const fs::path dir = tmp / "out";
   REQUIRE(Cli({"run", file.string(), "--out", dir.string(), "--progress", "plain"}, tmp.path).code == 0);
-  const std::string frozen = Slurp(dir / "campaign.json"), plan = Slurp(dir / "plan.csv");
-  const auto files = RunFiles(dir);
-  const Result r = Cli({"extend", dir.string(), "--runs", "8"}, tmp.path);
-  CHECK(r.code == 2);
-  CHECK(r.err.find("campaign.json: cannot extend: /sampling/method is latin_hypercube") != std::string::npos);
-  CHECK(r.err.find("strata") != std::string::npos);
-  CHECK(r.err.find("\"sobol\"") != std::string::npos);
-  CHECK(Slurp(dir / "campaign.json") == frozen);
-  CHECK(Slurp(dir / "plan.csv") == plan);
-  CHECK(RunFiles(dir) == files);
-  // So is --until-decided, before anything is written.
+  const std::map<std::string, std::string> before = RunFiles(dir);
+  REQUIRE(before.size() == 3);
+  std::map<std::string, FileStamp> stamps;
+  for (const auto& [name, bytes] : before) stamps[name] = Stamp(dir / "runs" / name);
+  const std::vector<std::string> plan3 = PlanLines(dir);
+  REQUIRE(IsLatinHypercube(PlanNumbers(dir), 3));
+
+  // Not a multiple of 3: refused naming the sizes that are, nothing written.
+  const std::string frozen3 = Slurp(dir / "campaign.json"), plan_text3 = Slurp(dir / "plan.csv");
+  const Result odd = Cli({"extend", dir.string(), "--runs", "7"}, tmp.path);
+  CHECK(odd.code == 2);
+  CHECK(odd.err.find("--runs 7: a Latin hypercube of 3 runs grows only by an integer factor") != std::string::npos);
+  CHECK(odd.err.find("give --runs 6, 9, 12, ...") != std::string::npos);
+  CHECK(Slurp(dir / "campaign.json") == frozen3);
+  CHECK(Slurp(dir / "plan.csv") == plan_text3);
+  CHECK(RunFiles(dir) == before);
+
+  // 3 -> 6 -> 18: two generations, factors 2 and 3.
+  for (const char* runs : {"6", "18"}) {
+    const Result r = Cli({"extend", dir.string(), "--runs", runs, "--progress", "plain"}, tmp.path);
+    INFO(r.out << r.err);
+    REQUIRE(r.code == 0);
+  }
+  const std::map<std::string, std::string> after = RunFiles(dir);
+  REQUIRE(after.size() == 18);
+  for (const auto& [name, bytes] : before) {
+    CHECK(after.at(name) == bytes);
+    CHECK(Stamp(dir / "runs" / name) == stamps.at(name));
+  }
+  const auto journal = Journal(dir);
+  CHECK(CountEvents(journal, "campaign_extended") == 2);
+  for (long id = 0; id < 18; ++id) CHECK(CountEvents(journal, "started", id) == 1);
+  const std::vector<std::vector<double>> rows = PlanNumbers(dir);
+  REQUIRE(rows.size() == 18);
+  // Every generation's union is a hypercube of its size, and the first rows are the old plan's.
+  for (std::size_t n : {3u, 6u, 18u}) CHECK(IsLatinHypercube(rows, n));
+  const std::vector<std::string> lines = PlanLines(dir);
+  CHECK(std::vector<std::string>(lines.begin(), lines.begin() + 3) == plan3);
+  // The workers flew the grown plan: each run file's inputs are its plan row, bit for bit.
+  for (long id = 0; id < 18; ++id) {
+    const output::RunFileReader reader(dir / "runs" / RunFileName(id));
+    const auto inputs = reader.ReadInputs();
+    CHECK(std::bit_cast<std::uint64_t>(inputs.at("environment.atmosphere.density").value) ==
+          std::bit_cast<std::uint64_t>(rows[static_cast<std::size_t>(id)][3]));
+    CHECK(std::bit_cast<std::uint64_t>(inputs.at("environment.wind.speed").value) ==
+          std::bit_cast<std::uint64_t>(rows[static_cast<std::size_t>(id)][4]));
+  }
+  // The identity: one hash, the growth chained.
+  const nlohmann::json frozen = nlohmann::json::parse(Slurp(dir / "campaign.json"));
+  CHECK(frozen["campaign"]["sampling"]["runs"] == 3);
+  REQUIRE(frozen["generations"].size() == 3);
+  CHECK(frozen["generations"][2]["runs"] == 18);
+  // status, resume, reduce and a run of the original file see the 18 runs.
+  const Result s = Cli({"status", dir.string()}, tmp.path);
+  CHECK(s.out.find("runs       18 in 1 cell") != std::string::npos);
+  CHECK(s.out.find("generation 2 (3 → 6 → 18 runs") != std::string::npos);
+  CHECK(s.out.find("pending    0") != std::string::npos);
+  const Result resume = Cli({"resume", dir.string(), "--progress", "plain"}, tmp.path);
+  CHECK(resume.code == 0);
+  CHECK(resume.out.find("0 to do, 18 done before") != std::string::npos);
+  const Result reduce = Cli({"reduce", dir.string()}, tmp.path);
+  INFO(reduce.out << reduce.err);
+  CHECK(reduce.code == 0);
+  const Result again = Cli({"run", file.string(), "--out", dir.string(), "--progress", "plain"}, tmp.path);
+  CHECK(again.code == 0);
+  CHECK(again.out.find("0 to do, 18 done before") != std::string::npos);
+
+  // --until-decided plans geometric looks, which a hypercube cannot take: refused before anything.
   c["analysis"]["requirements"] = {{{"name", "lands"}, {"metric", "landed"}, {"kind", "probability"},
                                     {"probability", 0.5}}};
   const fs::path with_req = WriteJson(tmp / "r.json", c);
   const Result u = Cli({"run", with_req.string(), "--out", (tmp / "u").string(), "--until-decided"}, tmp.path);
   CHECK(u.code == 2);
-  CHECK(u.err.find("/sampling/method") != std::string::npos);
+  CHECK(u.err.find("/sampling/method: --until-decided grows the campaign to geometrically spaced looks") !=
+        std::string::npos);
   CHECK_FALSE(fs::exists(tmp / "u"));
+}
+
+TEST_CASE("extend: refused with the reason where the design cannot keep its runs (iman_conover on monte_carlo, "
+          "a grid)", "[workflow]") {
+  TempDir tmp("extend-refused");
+  nlohmann::json c = TinyCampaign(4, 1.0);
+  c["correlations"] = {{{"between", {"/environment/atmosphere/density", "/environment/wind/speed"}}, {"rank", 0.5}}};
+  c["correlation_method"] = "iman_conover";
+  const fs::path file = WriteJson(tmp / "c.json", c);
+  const fs::path dir = tmp / "out";
+  REQUIRE(Cli({"run", file.string(), "--out", dir.string(), "--progress", "plain"}, tmp.path).code == 0);
+  const std::string frozen = Slurp(dir / "campaign.json"), plan = Slurp(dir / "plan.csv");
+  const Result r = Cli({"extend", dir.string(), "--runs", "8"}, tmp.path);
+  CHECK(r.code == 2);
+  CHECK(r.err.find("cannot extend: /correlation_method is iman_conover: it reorders the whole sample") !=
+        std::string::npos);
+  CHECK(r.err.find("\"gaussian_copula\"") != std::string::npos);
+  CHECK(Slurp(dir / "campaign.json") == frozen);
+  CHECK(Slurp(dir / "plan.csv") == plan);
+  CHECK(RunFiles(dir).size() == 4);
+}
+
+TEST_CASE("sample and plan.csv give every input in the unit the campaign wrote it in (trade_rpm_density, "
+          "flight59_dispersion)", "[workflow]") {
+  TempDir tmp("plan-units");
+  const Result trade = Cli({"sample", Source("examples/trade_rpm_density/campaign.json")}, tmp.path);
+  INFO(trade.err);
+  REQUIRE(trade.code == 0);
+  std::istringstream in(trade.out);
+  std::string header;
+  std::getline(in, header);
+  CHECK(header == "run_id,cell,seed,environment.wind.speed [m/s],environment.wind.direction [deg],"
+                  "vehicle.fuselage.mass [kg],vehicle.rotors.0.speed [rpm],environment.atmosphere.density [kg/m^3]");
+  std::set<std::string> speeds, densities;
+  for (std::string line; std::getline(in, line);) {
+    const std::vector<std::string> f = SplitCsvLine(line);
+    REQUIRE(f.size() == 8);
+    speeds.insert(f[6]);
+    densities.insert(f[7]);
+    CHECK(std::stod(f[4]) >= 0);  // the direction in degrees, [0, 360)
+    CHECK(std::stod(f[4]) < 360);
+  }
+  CHECK(speeds == std::set<std::string>{"2400", "2550", "2700"});   // not 251.32741228718345 rad/s
+  CHECK(densities == std::set<std::string>{"0.012", "0.014", "0.016"});
+  // --out writes the same table; plan.json stays SI.
+  REQUIRE(Cli({"sample", Source("examples/trade_rpm_density/campaign.json"), "--out", (tmp / "t").string()}, tmp.path)
+              .code == 0);
+  CHECK(Slurp(tmp / "t" / "plan.csv") == trade.out);
+  const nlohmann::json plan = nlohmann::json::parse(Slurp(tmp / "t" / "plan.json"));
+  CHECK(plan["inputs"][3]["unit"] == "rad/s");
+  CHECK(plan["cell_values"][0][0].get<double>() == Approx(2400 * 2 * 3.14159265358979323846 / 60).epsilon(1e-15));
+
+  const Result f59 = Cli({"sample", Source("examples/flight59_dispersion/campaign.json")}, tmp.path);
+  INFO(f59.err);
+  REQUIRE(f59.code == 0);
+  std::istringstream in59(f59.out);
+  std::getline(in59, header);
+  CHECK(header.find(",environment.atmosphere.density [kg/m^3],") != std::string::npos);
+  CHECK(header.find(",vehicle.fuselage.mass [kg],") != std::string::npos);
+  CHECK(header.find(",navigation.velocity_random_walk") != std::string::npos);
+  int rows = 0;
+  for (std::string line; std::getline(in59, line);) ++rows;
+  CHECK(rows == 48);
 }
 
 TEST_CASE("run --until-decided: grows in planned looks until every requirement is decided", "[workflow]") {

@@ -7,11 +7,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <set>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "core/config/schema.h"
+#include "core/config/units.h"
 #include "core/math/constants.h"
 #include "core/random/random_stream.h"
 #include "core/scenario/build.h"
@@ -145,6 +148,72 @@ TEST_CASE("extension N -> 2N keeps rows 0..N-1 identical (monte_carlo, sobol); l
   }
   const RunPlan a = Plan(Three("latin_hypercube", 32)), b = Plan(Three("latin_hypercube", 64));
   CHECK(a.rows[0].values != b.rows[0].values);
+}
+
+// The plan of `text` with /sampling/runs = generation_runs.back(), grown through generation_runs.
+RunPlan GrownPlan(const std::string& text, const std::vector<std::int64_t>& generation_runs) {
+  PlanSpec spec = ReadPlanSpec(Campaign(text));
+  spec.sampling.runs = generation_runs.back();
+  spec.sampling.generation_runs = generation_runs;
+  return MakeRunPlan(spec, Base(), "campaign.json");
+}
+
+TEST_CASE("a latin_hypercube grown 32 -> 64 -> 192 keeps rows 0..31 and 0..63 bit for bit, and each generation is "
+          "a hypercube of its size in every input (Sallaberry, Helton & Hora 2008)") {
+  const RunPlan a = Plan(Three("latin_hypercube", 32));
+  const RunPlan b = GrownPlan(Three("latin_hypercube", 32), {32, 64});
+  const RunPlan c = GrownPlan(Three("latin_hypercube", 32), {32, 64, 192});
+  REQUIRE(c.rows.size() == 192);
+  for (int i = 0; i < 32; ++i) CHECK(std::memcmp(a.rows[i].values.data(), c.rows[i].values.data(), 3 * sizeof(double)) == 0);
+  for (int i = 0; i < 64; ++i) CHECK(std::memcmp(b.rows[i].values.data(), c.rows[i].values.data(), 3 * sizeof(double)) == 0);
+  // The mass is uniform on [1.45, 1.55] kg: its strata are read off the values.
+  for (const std::size_t n : {32u, 64u, 192u}) {
+    std::set<long> strata;
+    for (std::size_t i = 0; i < n; ++i)
+      strata.insert(static_cast<long>(std::floor((c.rows[i].values[1] - 1.45) / 0.1 * static_cast<double>(n))));
+    CHECK(strata.size() == n);
+    CHECK(*strata.begin() == 0);
+    CHECK(*strata.rbegin() == static_cast<long>(n) - 1);
+  }
+  // Not the plain hypercube of 192 runs (another design), and not a multiple: refused at /sampling.
+  CHECK(Plan(Three("latin_hypercube", 192)).rows[0].values != c.rows[0].values);
+  PlanSpec bad = ReadPlanSpec(Campaign(Three("latin_hypercube", 32)));
+  bad.sampling.runs = 80;
+  bad.sampling.generation_runs = {32, 80};
+  CHECK_THROWS_WITH(MakeRunPlan(bad, Base(), "campaign.json"),
+                    Catch::Contains("campaign.json: /sampling: latin_hypercube: generation 1 has 80 runs, not an "
+                                    "integer multiple"));
+}
+
+TEST_CASE("a grown latin_hypercube keeps its correlations: the copula run by run, Iman-Conover on each generation's "
+          "new runs only (the old runs keep their order)") {
+  const std::string base = R"({"dispersions": [
+      {"pointer": "/environment/atmosphere/density", "distribution": "uniform", "min": "0.013 kg/m^3", "max": "0.015 kg/m^3"},
+      {"pointer": "/environment/atmosphere/temperature", "distribution": "normal", "mean": "223 K", "stddev": "5 K"}],
+    "correlations": [{"between": ["/environment/atmosphere/density", "/environment/atmosphere/temperature"], "rank": -0.6}],
+    "correlation_method": "METHOD", "sampling": {"method": "latin_hypercube", "runs": 200}})";
+  for (const char* method : {"gaussian_copula", "iman_conover"}) {
+    INFO(method);
+    std::string s = base;
+    s.replace(s.find("METHOD"), 6, method);
+    const RunPlan before = Plan(s);
+    const RunPlan grown = GrownPlan(s, {200, 600});
+    for (int i = 0; i < 200; ++i)
+      CHECK(std::memcmp(before.rows[i].values.data(), grown.rows[i].values.data(), 2 * sizeof(double)) == 0);
+    Eigen::VectorXd a(600), b(600);
+    for (int i = 0; i < 600; ++i) {
+      a(i) = grown.rows[i].values[0];
+      b(i) = grown.rows[i].values[1];
+    }
+    CHECK(std::abs(SpearmanRho(a, b) + 0.6) < 0.05);
+    CHECK(std::abs(SpearmanRho(a.tail(400), b.tail(400)) + 0.6) < 0.05);
+    if (std::string(method) == "iman_conover") {
+      // Iman-Conover only reorders: the density column of the union is a hypercube of 600.
+      std::set<long> strata;
+      for (int i = 0; i < 600; ++i) strata.insert(static_cast<long>(std::floor((a(i) - 0.013) / 0.002 * 600)));
+      CHECK(strata.size() == 600);
+    }
+  }
 }
 
 TEST_CASE("adding or removing a dispersion leaves the others' draws unchanged (monte_carlo, latin_hypercube)") {
@@ -418,21 +487,31 @@ TEST_CASE("plan.csv and plan.json follow the campaign contract") {
   std::ifstream csv(dir / "plan.csv");
   std::string header, line;
   std::getline(csv, header);
-  CHECK(header == "run_id,cell,seed,environment.atmosphere.density,vehicle.fuselage.mass,"
-                  "vehicle.rotors.0.speed,vehicle.battery.energy");
+  // Each column in the unit the campaign wrote it in (rpm, Wh), with the unit in its header.
+  CHECK(header == "run_id,cell,seed,environment.atmosphere.density [kg/m^3],vehicle.fuselage.mass [kg],"
+                  "vehicle.rotors.0.speed [rpm],vehicle.battery.energy [Wh]");
   int rows = 0;
   while (std::getline(csv, line)) {
     if (rows == 4) {
       std::istringstream in(line);
-      std::string id, cell, seed, rho;
+      std::string id, cell, seed, rho, mass, speed, energy;
       std::getline(in, id, ',');
       std::getline(in, cell, ',');
       std::getline(in, seed, ',');
       std::getline(in, rho, ',');
+      std::getline(in, mass, ',');
+      std::getline(in, speed, ',');
+      std::getline(in, energy, ',');
       CHECK(id == "4");
       CHECK(cell == "1");
       CHECK(seed == "11");
-      CHECK(std::stod(rho) == p.rows[4].values[0]);  // 17 digits round-trip
+      CHECK(std::stod(rho) == p.rows[4].values[0]);  // SI: the shortest round-trip decimal
+      // rpm and Wh: the value times the unit's SI value is the SI value bit for bit.
+      CHECK(std::stod(speed) * config::ParseQuantity("1 rpm").value_si == p.rows[4].values[2]);
+      CHECK(std::stod(speed) == Approx(p.rows[4].values[2] * 60 / (2 * kPi)).epsilon(1e-14));
+      CHECK(std::stod(speed) > 2600);
+      CHECK(energy == "40");  // the trade's "40 Wh", not 144000 J
+      CHECK(std::stod(energy) * config::ParseQuantity("1 Wh").value_si == p.rows[4].values[3]);
     }
     ++rows;
   }

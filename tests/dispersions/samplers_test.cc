@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
+#include <vector>
 #include <set>
 
 #include "core/random/random_stream.h"
@@ -50,6 +52,68 @@ TEST_CASE("latin_hypercube: exactly one point per stratum in every dimension, de
   int same = 0;
   for (int i = 0; i < 50; ++i) same += std::floor(u(i, 0) * 50) == std::floor(u(i, 1) * 50);
   CHECK(same < 10);
+}
+
+// How many points of column d fall in each of n equal strata.
+std::vector<int> StratumCounts(const Eigen::MatrixXd& u, Eigen::Index d, std::int64_t n) {
+  std::vector<int> counts(static_cast<std::size_t>(n), 0);
+  for (Eigen::Index i = 0; i < u.rows(); ++i) {
+    REQUIRE(u(i, d) > 0);
+    REQUIRE(u(i, d) < 1);
+    ++counts[static_cast<std::size_t>(std::floor(u(i, d) * static_cast<double>(n)))];
+  }
+  return counts;
+}
+
+TEST_CASE("latin_hypercube grown by integer factors: the union is a Latin hypercube of the new size, "
+          "the first runs bit for bit (Tong 2006; Sallaberry, Helton & Hora 2008)") {
+  const std::vector<std::vector<std::int64_t>> histories = {
+      {1, 2}, {1, 5}, {7, 14}, {7, 21}, {10, 40}, {48, 96}, {48, 144}, {5, 10, 30}, {3, 6, 12, 48}};
+  for (const auto& gens : histories) {
+    CAPTURE(gens);
+    const Eigen::MatrixXd u = ExtendedLatinHypercubeSample(11, gens, Dims(5));
+    REQUIRE(u.rows() == gens.back());
+    for (std::size_t g = 0; g < gens.size(); ++g) {
+      const std::int64_t n = gens[g];
+      // Every generation's union is a hypercube of its size: each stratum exactly once.
+      const Eigen::MatrixXd head = u.topRows(n);
+      for (Eigen::Index d = 0; d < 5; ++d)
+        CHECK(StratumCounts(head, d, n) == std::vector<int>(static_cast<std::size_t>(n), 1));
+      // ... and is exactly what the shorter history gives (grown runs are never recomputed).
+      const std::vector<std::int64_t> prefix(gens.begin(), gens.begin() + static_cast<std::ptrdiff_t>(g) + 1);
+      const Eigen::MatrixXd shorter = ExtendedLatinHypercubeSample(11, prefix, Dims(5));
+      CHECK(std::memcmp(shorter.data(), u.topRows(n).eval().data(), sizeof(double) * shorter.size()) == 0);
+    }
+    // Generation 0 is the plain hypercube bit for bit.
+    CHECK(u.topRows(gens.front()) == LatinHypercubeSample(11, gens.front(), Dims(5)));
+    // Deterministic, and another seed another design.
+    CHECK(ExtendedLatinHypercubeSample(11, gens, Dims(5)) == u);
+    if (gens.back() > 2) CHECK(ExtendedLatinHypercubeSample(12, gens, Dims(5)) != u);
+  }
+}
+
+TEST_CASE("latin_hypercube growth pairs the new strata at random across dimensions") {
+  // 50 -> 200: the 150 new points of two columns, by fine stratum, are not aligned, and the new
+  // points of one column are not sorted by run (the empty strata are permuted).
+  const Eigen::MatrixXd u = ExtendedLatinHypercubeSample(3, {50, 200}, Dims(2));
+  int same = 0, ascending = 0;
+  for (int i = 50; i < 200; ++i) {
+    same += std::floor(u(i, 0) * 200) == std::floor(u(i, 1) * 200);
+    if (i > 50) ascending += u(i, 0) > u(i - 1, 0);
+  }
+  CHECK(same < 15);
+  CHECK(ascending > 50);
+  CHECK(ascending < 100);
+  // Each dimension's new points use their own stream: dropping a column leaves the other unchanged.
+  CHECK(ExtendedLatinHypercubeSample(3, {50, 200}, {Dims(2)[1]}).col(0) == u.col(1));
+}
+
+TEST_CASE("latin_hypercube growth refuses a count that is not an integer multiple of the one before") {
+  CHECK_THROWS_WITH(ExtendedLatinHypercubeSample(1, {10, 25}, Dims(2)),
+                    Catch::Contains("generation 1 has 25 runs, not an integer multiple (k >= 2) of the 10"));
+  CHECK_THROWS_WITH(ExtendedLatinHypercubeSample(1, {10, 10}, Dims(2)), Catch::Contains("not an integer multiple"));
+  CHECK_THROWS_AS(ExtendedLatinHypercubeSample(1, {}, Dims(2)), std::invalid_argument);
+  CHECK_THROWS_AS(ExtendedLatinHypercubeSample(1, {0, 10}, Dims(2)), std::invalid_argument);
 }
 
 TEST_CASE("sobol: unscrambled first points are (0,0), (.5,.5), (.75,.25), (.25,.75) (Joe & Kuo 2008)") {

@@ -464,6 +464,54 @@ TEST_CASE("A done run's inputs come from its own file; plan.csv stands in only f
   CHECK(r.table.rows[5].inputs[col] == 99.0);  // no file: the plan is all there is
 }
 
+TEST_CASE("plan.csv in the campaign's units: reduce reads \"name [unit]\" and converts a run without a file back "
+          "to SI", "[campaign]") {
+  SyntheticCampaignSpec spec;
+  spec.runs = 6;
+  spec.journal_failed = {4};
+  const fs::path dir = Fresh("plan_units");
+  WriteSyntheticCampaign(dir, spec);
+  // The wind speed column in mph, as a campaign that wrote "10 mph" would have it.
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(dir / "plan.csv");
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  auto header = rotorsweep::campaigns::SplitCsvLine(lines.at(0));
+  REQUIRE(header.at(3) == "environment.wind.speed");
+  header.at(3) += " [mph]";
+  auto row = rotorsweep::campaigns::SplitCsvLine(lines.at(5));
+  REQUIRE(row.at(0) == "4");
+  row.at(3) = "10";
+  auto join = [](const std::vector<std::string>& f) {
+    std::string l;
+    for (std::size_t i = 0; i < f.size(); ++i) l += (i ? "," : "") + f[i];
+    return l;
+  };
+  lines.at(0) = join(header);
+  lines.at(5) = join(row);
+  {
+    std::ofstream out(dir / "plan.csv");
+    for (const auto& l : lines) out << l << "\n";
+  }
+  const ReduceResult r = Reduce(dir);
+  int col = -1;
+  for (std::size_t c = 0; c < r.table.inputs.size(); ++c)
+    if (r.table.inputs[c].name == "environment.wind.speed") col = static_cast<int>(c);
+  REQUIRE(col >= 0);  // the name without its unit, matched with plan.json
+  CHECK(r.table.inputs[col].pointer == "/environment/wind/speed");
+  CHECK(r.table.rows[4].state == RunState::kFailed);
+  CHECK(r.table.rows[4].inputs[col] == Approx(4.4704).epsilon(1e-15));  // 10 mph = 4.4704 m/s
+  // A unit that is none: the plan is refused naming the column.
+  header.at(3) = "environment.wind.speed [furlongs]";
+  lines.at(0) = join(header);
+  {
+    std::ofstream out(dir / "plan.csv");
+    for (const auto& l : lines) out << l << "\n";
+  }
+  CHECK_THROWS_WITH(Reduce(dir), Catch::Contains("column \"environment.wind.speed [furlongs]\": unit \"furlongs\" is not a unit"));
+}
+
 TEST_CASE("analysis fields left out take the campaign schema's defaults, none of reduce's own", "[campaign]") {
   const AnalysisOptions o = AnalysisOptions::FromJson(nullptr, ".");
   const Json& schema_p = rotorsweep::campaigns::AnalysisDefault("/ellipse_probabilities");
