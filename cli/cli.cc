@@ -166,9 +166,10 @@ void AddCampaignCommands(CLI::App& app, CampaignOptions& c, std::function<void()
   run->callback([&] { action = [&] { code = RunCampaign(c); }; });
 
   auto* extend = app.add_subcommand(
-      "extend", "Grow a campaign (monte_carlo, sobol) to more runs; its runs stay and are not recomputed");
+      "extend", "Grow a campaign (monte_carlo, sobol; latin_hypercube by an integer factor) to more runs; its runs "
+                "stay and are not recomputed");
   extend->add_option("dir", c.dir, "Campaign directory")->required();
-  extend->add_option("--runs", c.runs, "Runs per cell after the extension")->required()->check(WholeNumberAtLeast(2));
+  extend->add_option("--runs", c.runs, "Runs per cell after the extension (a latin_hypercube: k × its runs)")->required()->check(WholeNumberAtLeast(2));
   add_execution(extend);
   extend->callback([&] { action = [&] { code = Extend(c); }; });
 
