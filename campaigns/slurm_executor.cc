@@ -204,6 +204,23 @@ std::string Submit(const std::vector<std::string>& args) {
   return id;
 }
 
+// The report of an attempt whose run file is complete (CompletedRunStatus): a result, or a
+// numerical failure when the file holds status diverged — what the worker's exit would have said.
+RunReport ReportFromFile(const RunTask& task, const std::string& status, const std::string& why) {
+  RunReport r;
+  r.task = task;
+  r.has_file = true;
+  r.status = status;
+  r.exit_code = status == "diverged" ? kWorkerNumerical : kWorkerResult;
+  r.failure = status == "diverged"                                  ? FailureKind::kNumerical
+              : status == "crashed" || status == "envelope_exceeded" ? FailureKind::kPhysical
+                                                                     : FailureKind::kNone;
+  r.reason = why;
+  return r;
+}
+
+constexpr const char* kConsumedName = "consumed.json";  // OUT/slurm/: fragment -> bytes journaled
+
 class SlurmExecutor final : public Executor {
  public:
   explicit SlurmExecutor(SlurmExecutorOptions options) : o_(std::move(options)) {
@@ -224,6 +241,7 @@ class SlurmExecutor final : public Executor {
     for (const auto& line : ReadJournal(dir_ / "jobs.jsonl"))
       next_index_ = std::max(next_index_, line.value("index", 0) + 1);
     next_index_ = std::max(next_index_, 1);
+    LoadConsumed();
   }
 
   std::string name() const override { return "slurm"; }
@@ -268,8 +286,11 @@ class SlurmExecutor final : public Executor {
         last_tick = now;
         queue.Tick(Running());
       }
+      if (consumed_dirty_ && now - last_save_ >= 2.0) SaveConsumed(now);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
+    SaveConsumed(MonotonicSeconds());
+    WaitForArraysToLeave();
   }
 
  private:
@@ -278,8 +299,25 @@ class SlurmExecutor final : public Executor {
     std::string job;
     int array_task = -1;
     bool started = false;
-    double vanished = -1;  // steady time it was first seen gone from the queue
+    bool cancelled = false;  // an execution of its task reported it cancelled (scancel, requeue)
+    double vanished = -1;    // steady time it was first seen gone from the queue
   };
+
+  // Every run is reported, but a task may still be exiting (COMPLETING): the executor returns once
+  // its arrays have left the queue (up to 60 s), so that the next batch of the same process
+  // (`run --until-decided`, CheckSlurmQueueIdle) does not find them and refuse to run twice.
+  void WaitForArraysToLeave() {
+    if (submitted_.empty()) return;
+    const double deadline = MonotonicSeconds() + 60.0;
+    while (MonotonicSeconds() < deadline) {
+      const auto entries = ListQueue(job_name_, nullptr);
+      if (!entries) return;
+      const bool any = std::any_of(entries->begin(), entries->end(),
+                                   [&](const QueueEntry& q) { return submitted_.count(q.job) > 0; });
+      if (!any) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
 
   int outstanding_runs(const std::string& job) const {
     int n = 0;
@@ -332,6 +370,7 @@ class SlurmExecutor final : public Executor {
         }
       }
       arrays.push_back(job);
+      submitted_.insert(job);
       PrintStderr("rotorsweep: submitted array {} (--array={}, {} run{}): {}\n", job, array_arg,
                  outstanding_runs(job), outstanding_runs(job) == 1 ? "" : "s", script.string());
       first += static_cast<std::size_t>(size);
@@ -406,13 +445,43 @@ exec "$exe" slurm-task "$out" --items "$items" --fragment "$fragment" --host "$h
         fmt::arg("timeout", std::max(1L, std::lround(o_.timeout))));
   }
 
-  // New whole lines of every fragment.
+  // The bytes of each fragment already consumed (journaled) by this or an earlier supervisor of
+  // the campaign (OUT/slurm/consumed.json), so each fragment line is turned into journal events
+  // once: a resumed supervisor starts after them instead of reading every old attempt again.
+  void LoadConsumed() {
+    std::ifstream in(dir_ / kConsumedName, std::ios::binary);
+    if (!in) return;
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_object()) return;
+    for (const auto& [name, offset] : j.items())
+      if (offset.is_number_unsigned()) offsets_[name] = offset.get<std::size_t>();
+  }
+
+  void SaveConsumed(double now) {
+    if (!consumed_dirty_) return;
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [name, offset] : offsets_)
+      if (offset > 0) j[name] = offset;
+    try {
+      WriteSlurmFile(dir_ / kConsumedName, j.dump() + "\n", false);
+      consumed_dirty_ = false;
+    } catch (const std::exception& e) {
+      if (!warned_consumed_) PrintStderr("\nrotorsweep: cannot record the fragments read: {}\n", e.what());
+      warned_consumed_ = true;
+    }
+    last_save_ = now;
+  }
+
+  // New whole lines of every fragment (a fragment whose size has not grown is not opened).
   void ReadFragments(RunQueue& queue) {
     std::error_code ec;
     for (fs::directory_iterator it(dir_ / "journal", ec), end; !ec && it != end; it.increment(ec)) {
       const fs::path path = it->path();
       if (path.extension() != ".jsonl") continue;
       std::size_t& offset = offsets_[path.filename().string()];
+      std::error_code size_ec;
+      const std::uintmax_t size = fs::file_size(path, size_ec);
+      if (size_ec || size <= offset) continue;
       std::ifstream in(path, std::ios::binary);
       in.seekg(static_cast<std::streamoff>(offset));
       std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -422,6 +491,7 @@ exec "$exe" slurm-task "$out" --items "$items" --fragment "$fragment" --host "$h
         if (e.is_object()) OnEvent(queue, e);
       }
       offset += begin;  // a torn last line is read again once complete
+      if (begin > 0) consumed_dirty_ = true;
     }
   }
 
@@ -437,9 +507,28 @@ exec "$exe" slurm-task "$out" --items "$items" --fragment "$fragment" --host "$h
       queue.Started(o.task, worker);
     }
     if (e.value("event", "") != "ended") return;
+    if (e.value("skipped", 0) != 0) {
+      // The task found the run's file complete (a requeued task's second execution, or a run
+      // done by hand): the file decides, checked here again.
+      if (const auto status = CompletedRunStatus(o_.command.out_dir, o_.campaign_hash, run)) {
+        RunReport report = ReportFromFile(o.task, *status, "its file was complete already");
+        report.worker = worker;
+        outstanding_.erase(it);
+        queue.Finished(report);
+      }
+      return;  // otherwise: left to the queue check (lost, for resume)
+    }
     const int rc = e.value("rc", -1);
     const bool timed_out = e.value("timed_out", 0) != 0;
     const bool cancelled = e.value("cancelled", 0) != 0;
+    if (cancelled && queue.stop() != StopLevel::kNow) {
+      // One execution of the task was stopped (scancel, time limit, `scontrol requeue`, a
+      // preemption): not the attempt's end while the task may run again. A requeued task reports
+      // the same attempt from its next execution; a task that has left the queue is judged by the
+      // queue check (its file, else lost and left for resume).
+      o.cancelled = true;
+      return;
+    }
     int status = (rc & 0xff) << 8;                        // exited with rc
     if (timed_out || cancelled) status = SIGKILL;         // ended by timeout(1) or scancel
     else if (rc > 128 && rc < 128 + 65) status = rc - 128;  // ended by a signal (bash: 128 + N)
@@ -487,19 +576,32 @@ exec "$exe" slurm-task "$out" --items "$items" --fragment "$fragment" --host "$h
     for (std::int64_t run : lost) {
       Outstanding o = outstanding_.at(run);
       outstanding_.erase(run);
+      if (const auto status = CompletedRunStatus(o_.command.out_dir, o_.campaign_hash, run)) {
+        // Its task left without reporting it, but the run file is complete: the file decides.
+        RunReport done = ReportFromFile(o.task, *status, "its file is complete (its task left without reporting it)");
+        done.worker = fmt::format("slurm {}_{}", o.job, o.array_task);
+        if (!o.started) queue.Started(o.task, done.worker);
+        queue.Finished(done);
+        continue;
+      }
       RunReport r;
       r.task = o.task;
       r.interrupted = true;
       r.failure = FailureKind::kInfrastructure;
-      r.reason = fmt::format("array task {}_{} left the queue without running it (scancel, time "
-                             "limit or node failure); resume does it", o.job, o.array_task);
+      r.reason = o.cancelled
+                     ? fmt::format("array task {}_{} was stopped while it ran (scancel, time limit or "
+                                   "preemption) and left the queue; resume does it", o.job, o.array_task)
+                     : fmt::format("array task {}_{} left the queue without running it (scancel, time "
+                                   "limit or node failure); resume does it", o.job, o.array_task);
       r.worker = fmt::format("slurm {}_{}", o.job, o.array_task);
       if (!o.started) queue.Started(o.task, r.worker);
       queue.Finished(r);
+      ++lost_now_;
     }
-    if (!lost.empty()) {
+    if (lost_now_ > 0) {
       PrintStderr("\nrotorsweep: {} run{} lost with their array tasks (left for resume)\n",
-                 lost.size(), lost.size() == 1 ? "" : "s");
+                 lost_now_, lost_now_ == 1 ? "" : "s");
+      lost_now_ = 0;
     }
   }
 
@@ -525,7 +627,11 @@ exec "$exe" slurm-task "$out" --items "$items" --fragment "$fragment" --host "$h
   int max_array_ = 1001;
   int next_index_ = 1;
   std::map<std::int64_t, Outstanding> outstanding_;
-  std::map<std::string, std::size_t> offsets_;
+  std::map<std::string, std::size_t> offsets_;  // fragment name -> bytes consumed
+  bool consumed_dirty_ = false, warned_consumed_ = false;
+  double last_save_ = 0;
+  std::size_t lost_now_ = 0;
+  std::set<std::string> submitted_;  // array jobs this executor submitted
   bool warned_ = false;
 };
 
@@ -625,13 +731,25 @@ volatile std::sig_atomic_t g_task_stop = 0;
 // go to the task's journal fragment (whole-line O_APPEND writes) for the supervisor to read.
 class FragmentQueue final : public RunQueue {
  public:
-  FragmentQueue(const SlurmTaskOptions& o, int fd) : o_(o), fd_(fd), pending_(o.items.begin(), o.items.end()) {}
+  FragmentQueue(const SlurmTaskOptions& o, int fd, std::string hash)
+      : o_(o), fd_(fd), hash_(std::move(hash)), pending_(o.items.begin(), o.items.end()) {}
   std::optional<RunTask> Next() override {
-    if (pending_.empty() || g_task_stop) return std::nullopt;
-    RunTask t = pending_.front();
-    pending_.pop_front();
-    ++outstanding_;
-    return t;
+    while (!pending_.empty() && !g_task_stop) {
+      RunTask t = pending_.front();
+      pending_.pop_front();
+      // A run whose file is complete is not flown again (a requeued task's second execution,
+      // a task resubmitted by hand): the file, not this task's item list, says it is done.
+      if (const auto status = CompletedRunStatus(o_.out_dir, hash_, t.run_id)) {
+        const double now = UnixNow();
+        Append({{"event", "ended"}, {"run", t.run_id}, {"attempt", t.attempt}, {"rc", 0}, {"skipped", 1},
+                {"status", *status}, {"timed_out", 0}, {"cancelled", 0}, {"host", o_.host},
+                {"task", o_.task}, {"t0", now}, {"t1", now}});
+        continue;
+      }
+      ++outstanding_;
+      return t;
+    }
+    return std::nullopt;
   }
   bool Drained() const override { return (pending_.empty() || g_task_stop) && outstanding_ == 0; }
   void Started(const RunTask& task, const std::string&) override {
@@ -659,6 +777,7 @@ class FragmentQueue final : public RunQueue {
   }
   const SlurmTaskOptions& o_;
   int fd_;
+  std::string hash_;
   std::deque<RunTask> pending_;
   int outstanding_ = 0;
   std::map<std::int64_t, double> t0_;
@@ -717,7 +836,7 @@ int SlurmTaskMain(const SlurmTaskOptions& o) {
   local.run_in_child = [&frozen, &planned](const RunTask& task) {
     return WorkerRun(frozen, planned.spec, planned.plan, task.run_id, task.attempt);
   };
-  FragmentQueue queue(o, fd);
+  FragmentQueue queue(o, fd, frozen.hash);
   MakeLocalExecutor(local)->Drive(queue);
   ::close(fd);
   return 0;

@@ -14,7 +14,10 @@
 //   journal/          one fragment per array task execution, JOB_TASK.HOST.PID.jsonl, written only
 //                     by that task's slurm-task process (whole-line O_APPEND writes, one writer):
 //                     {"event": "began"|"ended", "run", "attempt", "rc", "wall", "timed_out",
-//                     "cancelled", "host", "task"}.
+//                     "cancelled", "host", "task"}; an item whose run file is complete already is
+//                     not flown: one "ended" line with "skipped": 1 and the file's "status".
+//   consumed.json     {fragment name: bytes the supervisor has journaled}, so a later supervisor
+//                     reads each fragment line once (written by the supervisor, atomically).
 //   logs/             Slurm's own output of each task (%A_%a.out) and of the reduce jobs.
 //
 // Each array task execs `rotorsweep slurm-task` (SlurmTaskMain below), which works the runs of
@@ -24,16 +27,25 @@
 // renames, so a task that runs twice (after a controller restart) yields the same file.
 //
 // Journal consistency without file locks: journal.jsonl keeps exactly one writer, the
-// supervisor. It polls the fragments (every 0.5 s, reading only new whole lines) and squeue
-// (every `poll` seconds), and turns every fragment event into the queue's Started / Finished,
-// which journals it; a (run, attempt) is reported once even if a task ran twice. If the
-// supervisor is gone, the fragments remain the record of every attempt and the run files the
-// truth; `resume` redoes only runs without a valid file.
+// supervisor. It polls the fragments (every 0.1 s, opening only those that grew, reading only new
+// whole lines after consumed.json's offsets) and squeue (every `poll` seconds), and turns every
+// fragment event into the queue's Started / Finished, which journals it. Each attempt is reported
+// once: the supervisor numbers attempts across sessions (supervisor.h), so a line of an earlier
+// session never matches an outstanding (run, attempt); a (run, attempt) reported by two executions
+// of a task (a requeue) is taken from the first that ends it; and an execution's "cancelled" (its
+// SIGTERM) ends the attempt only when this supervisor cancelled the tasks (StopLevel::kNow) —
+// otherwise the task may run again (requeue) or has left the queue (below). If the supervisor is
+// gone, the fragments remain the record of every attempt and the run files the truth; `resume`
+// redoes only runs without a valid file.
 //
-// A run whose array task left the queue without reporting it (scancel, time limit, node failure)
-// is reported as interrupted after `lost_grace` seconds: it is not retried by this supervisor
-// (the user or the site stopped it) and stays missing for `rotorsweep resume`. Retries of failed
-// attempts (execution.retry_on) go into a further submission.
+// The run file is the authority for "done" (CompletedRunStatus, store.h): an array task skips a
+// run whose file is complete, and a run whose array task left the queue without reporting it
+// (scancel, time limit, node failure) is reported finished if its file is complete, else as
+// interrupted after `lost_grace` seconds: it is not retried by this supervisor (the user or the
+// site stopped it) and stays missing for `rotorsweep resume`. Retries of failed attempts
+// (execution.retry_on) go into a further submission. Drive() returns once every run is reported
+// and its arrays have left the queue (up to 60 s), so a next batch in the same process
+// (`run --until-decided`) finds the queue idle.
 //
 // Throws std::invalid_argument for bad options and std::runtime_error when sbatch/squeue/scontrol
 // cannot be run or refuse a submission (their message is included).

@@ -626,6 +626,27 @@ RunScan ScanRuns(const FrozenCampaign& frozen, const std::vector<std::int64_t>& 
   return scan;
 }
 
+std::optional<std::string> CompletedRunStatus(const fs::path& dir, const std::string& hash,
+                                              std::int64_t run_id) {
+  const fs::path file = CampaignPaths{dir}.Run(run_id);
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(file, ec))) return std::nullopt;
+  if (!output::ProbeRunFile(file, hash).ok) return std::nullopt;
+  const std::map<std::int64_t, std::string> sums = JournaledChecksums(CampaignPaths{dir}.Journal());
+  if (const auto sum = sums.find(run_id); sum != sums.end()) {
+    try {
+      if (Sha256FileHex(file.string()) != sum->second) return std::nullopt;
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  }
+  try {
+    return output::RunFileReader(file).ReadAttributes().status;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
 // ---------------------------------------------------------------------------------- journal
 
 Journal::Journal(const fs::path& path) {

@@ -122,6 +122,15 @@ struct RunScan {
 /// by the probe alone.
 RunScan ScanRuns(const FrozenCampaign& frozen, const std::vector<std::int64_t>& run_ids, bool discard);
 
+/// The status attribute of run `run_id`'s file in the campaign directory `dir` if that file is a
+/// complete run of the campaign with `hash`: it probes (output::ProbeRunFile) and, when the journal
+/// recorded its SHA-256 as the run ended, still has it. nullopt otherwise (no file, half-written,
+/// foreign, changed since). The run file, not a report about it, is what says a run is done: the
+/// Slurm executor and its array tasks ask this before counting a run as lost or flying it again.
+/// Reads the journal only when the file probes. Never throws.
+std::optional<std::string> CompletedRunStatus(const std::filesystem::path& dir, const std::string& hash,
+                                              std::int64_t run_id);
+
 /// The append-only journal. One writer; each Append is one write(2) of one whole line.
 class Journal {
  public:

@@ -41,6 +41,18 @@ std::string Clock(double seconds) {
 
 }  // namespace
 
+std::map<std::int64_t, int> LastAttempts(const fs::path& journal) {
+  std::map<std::int64_t, int> last;
+  for (const auto& e : ReadJournal(journal)) {
+    if (!e.contains("run") || !e["run"].is_number_integer() || !e.contains("attempt") ||
+        !e["attempt"].is_number_integer())
+      continue;
+    int& a = last[e["run"].get<std::int64_t>()];
+    a = std::max(a, e["attempt"].get<int>());
+  }
+  return last;
+}
+
 std::string OutcomeLabel(const std::string& outcome) {
   if (outcome == "timeout") return "timed out";
   if (outcome == "crash") return "worker crashed";
@@ -74,7 +86,9 @@ class CampaignQueue final : public RunQueue {
                 bool live, double plain_interval)
       : frozen_(frozen), journal_(journal), totals_(totals), pending_(std::move(to_run)),
         retries_(retries), retry_on_(std::move(retry_on)), live_(live),
-        plain_interval_(plain_interval), start_(MonotonicSeconds()), last_plain_(start_) {}
+        plain_interval_(plain_interval), start_(MonotonicSeconds()), last_plain_(start_) {
+    for (const RunTask& t : pending_) first_attempt_[t.run_id] = t.attempt;
+  }
 
   std::optional<RunTask> Next() override {
     if (pending_.empty() || stop() != StopLevel::kNone) return std::nullopt;
@@ -128,7 +142,11 @@ class CampaignQueue final : public RunQueue {
       missing_runs_.insert(r.task.run_id);
       return;
     }
-    const bool retry = retry_on_.count(FailureName(r.failure)) > 0 && r.task.attempt <= retries_;
+    // execution.retries further attempts per session: attempts are numbered on across resumes
+    // (Supervise), so this session's count starts at its first attempt of the run.
+    const auto first = first_attempt_.find(r.task.run_id);
+    const int this_session = r.task.attempt - (first == first_attempt_.end() ? 1 : first->second) + 1;
+    const bool retry = retry_on_.count(FailureName(r.failure)) > 0 && this_session <= retries_;
     if (retry && stop() == StopLevel::kNone) {
       Write({{"event", "retried"}, {"run", r.task.run_id}, {"attempt", r.task.attempt + 1}});
       pending_.push_back({r.task.run_id, r.task.attempt + 1});
@@ -214,6 +232,7 @@ class CampaignQueue final : public RunQueue {
   double plain_interval_;
   double start_, last_plain_;
   std::set<std::int64_t> in_flight_;
+  std::map<std::int64_t, int> first_attempt_;  // the attempt each run started this session with
   int running_ = 0;
   bool disk_full_ = false;
   bool journal_failed_ = false;
@@ -264,9 +283,17 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const CampaignSpec& spec,
   for (const auto& why : scan.discarded_invalid) {
     PrintStderr("rotorsweep: discarded runs/{}\n", why);
   }
+  // Attempts are numbered on across sessions: a run's first attempt here is one more than any
+  // attempt the journal has handed out for it (queued, retried, started, finished, failed). An
+  // executor that finds a report of an older attempt (a Slurm fragment of an earlier session, a
+  // requeued task's first execution) can then never take it for this session's attempt.
+  const std::map<std::int64_t, int> last_attempt = LastAttempts(frozen.JournalPath());
   std::deque<RunTask> to_run;
-  for (std::int64_t id : ids)
-    if (!scan.done.count(id)) to_run.push_back({id, 1});
+  for (std::int64_t id : ids) {
+    if (scan.done.count(id)) continue;
+    const auto last = last_attempt.find(id);
+    to_run.push_back({id, last == last_attempt.end() ? 1 : last->second + 1});
+  }
   totals.runs = static_cast<std::int64_t>(ids.size());
   totals.already_done = static_cast<std::int64_t>(scan.done.size());
   totals.to_run = static_cast<std::int64_t>(to_run.size());
@@ -283,7 +310,8 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const CampaignSpec& spec,
     events.push_back({{"event", "campaign_started"}, {"runs", totals.runs}, {"to_run", totals.to_run},
                       {"workers", totals.workers}, {"backend", options.backend},
                       {"resumed", options.resumed}, {"pid", ::getpid()}});
-    for (const auto& t : to_run) events.push_back({{"event", "queued"}, {"run", t.run_id}});
+    for (const auto& t : to_run)
+      events.push_back({{"event", "queued"}, {"run", t.run_id}, {"attempt", t.attempt}});
     if (!journal.AppendAll(std::move(events)) || !journal.Sync()) {
       throw StoreError(fmt::format("cannot write the journal {}: {}", frozen.JournalPath().string(),
                                    std::strerror(journal.last_errno())), false);

@@ -1,12 +1,13 @@
 #pragma once
 // The supervisor of a campaign: decides which runs to do (every run without a valid file), hands
 // them to an executor through a RunQueue, retries attempts whose failure is in execution.retry_on
-// (up to execution.retries further attempts; physical outcomes and numerical failures never),
+// (up to execution.retries further attempts per session; physical outcomes and numerical failures never),
 // writes the journal (the only writer), prints progress, handles Ctrl-C and a full disk.
 //
 // Journal events (docs/dev/campaign-contract.md): analysis_updated {analysis_hash,
 // previous_analysis_hash} (given by the caller: SuperviseOptions::events_before_start), campaign_started {runs, to_run, workers, backend,
-// resumed}, queued (one per run to do), started {run, attempt, worker}, finished {run, attempt,
+// resumed}, queued {run, attempt} (one per run to do; attempts are numbered on across sessions, so
+// (run, attempt) names one attempt in the whole history of the directory), started {run, attempt, worker}, finished {run, attempt,
 // status, wall, worker[, failure: physical]}, failed {run, attempt, failure, reason, status?, wall},
 // retried {run, attempt (the next one)}, campaign_stopped {reason: complete | interrupted |
 // disk_full | journal_error, counts}.
@@ -57,6 +58,10 @@ struct CampaignTotals {
   bool interrupted = false, disk_full = false;
   int exit_code = 0;          // 0 all runs have results, 3 some failed or missing, 130 interrupted
 };
+
+/// The highest attempt number the journal names for each run (any event with "run" and
+/// "attempt"); a run's next attempt is one more, so attempts are numbered across resumes.
+std::map<std::int64_t, int> LastAttempts(const std::filesystem::path& journal);
 
 /// The runner's closing line: what this session's runs ended as, most frequent first, e.g.
 /// "27 done: 23 landed, 4 crashed" ("; 3 missing" when interrupted, "; 12 done before" when

@@ -1,6 +1,7 @@
 // One campaign run in its own process.
 #include "campaigns/worker.h"
 
+#include <fcntl.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
@@ -27,8 +28,19 @@
 namespace rotorsweep::campaigns {
 namespace {
 
-// Whether ROTORSWEEP_FAULT_INJECT asks for `kind` on this run and attempt.
-bool FaultRequested(const char* kind, std::int64_t run_id, int attempt) {
+// Whether `name` ends with `suffix`; if so, strips it.
+bool StripSuffix(std::string& name, const char* suffix) {
+  const std::size_t n = std::strlen(suffix);
+  if (name.size() <= n || name.compare(name.size() - n, n, suffix) != 0) return false;
+  name.resize(name.size() - n);
+  return true;
+}
+
+// Whether ROTORSWEEP_FAULT_INJECT asks for `kind` on this run and attempt. `KIND_first` holds
+// only for the first execution of the run in the campaign directory `out_dir`, whatever its
+// attempt number: the marker OUT/logs/fault-KIND-NNNNNN, created O_EXCL, records that it happened
+// (a requeued Slurm task executes the same attempt again; attempts continue across resumes).
+bool FaultRequested(const char* kind, std::int64_t run_id, int attempt, const std::filesystem::path& out_dir) {
   const char* env = std::getenv("ROTORSWEEP_FAULT_INJECT");
   if (!env) return false;
   std::stringstream items(env);
@@ -38,12 +50,15 @@ bool FaultRequested(const char* kind, std::int64_t run_id, int attempt) {
     if (colon == std::string::npos) continue;
     std::string name = item.substr(0, colon);
     const std::string id = item.substr(colon + 1);
-    bool once = false;
-    if (name.size() > 5 && name.compare(name.size() - 5, 5, "_once") == 0) {
-      once = true;
-      name.resize(name.size() - 5);
-    }
-    if (name == kind && id == std::to_string(run_id) && (!once || attempt == 1)) return true;
+    const bool once = StripSuffix(name, "_once");
+    const bool first = !once && StripSuffix(name, "_first");
+    if (name != kind || id != std::to_string(run_id) || (once && attempt != 1)) continue;
+    if (!first) return true;
+    const std::filesystem::path marker = out_dir / "logs" / fmt::format("fault-{}-{:06d}", name, run_id);
+    const int fd = ::open(marker.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) return false;  // an earlier execution had it
+    ::close(fd);
+    return true;
   }
   return false;
 }
@@ -96,11 +111,11 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const CampaignSpec& spec,
                      const dispersions::RunPlan& plan, const RunRequest& request) {
   RunResult result;
   const bool inject = request.fault_injection;
-  if (inject && FaultRequested("crash", request.run_id, request.attempt)) {
+  if (inject && FaultRequested("crash", request.run_id, request.attempt, frozen.dir)) {
     std::signal(SIGSEGV, SIG_DFL);
     std::raise(SIGSEGV);
   }
-  if (inject && FaultRequested("hang", request.run_id, request.attempt)) {
+  if (inject && FaultRequested("hang", request.run_id, request.attempt, frozen.dir)) {
     for (;;) ::pause();
   }
   // The run's scenario and model: a failure here is deterministic (never retried).
@@ -123,7 +138,7 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const CampaignSpec& spec,
   // executors record and retry like a worker killed by a signal (kWorkerSoftwareError).
   sim::SimStatus status;
   try {
-    if (inject && FaultRequested("throw", request.run_id, request.attempt)) {
+    if (inject && FaultRequested("throw", request.run_id, request.attempt, frozen.dir)) {
       throw std::logic_error("thrown on request (ROTORSWEEP_FAULT_INJECT)");
     }
     status = simulator->Run();
@@ -133,7 +148,7 @@ RunResult ExecuteRun(const FrozenCampaign& frozen, const CampaignSpec& spec,
     result.reason = fmt::format("the simulation threw (a bug, not a numerical outcome): {}", e.what());
     return result;
   }
-  if (inject && FaultRequested("diverge", request.run_id, request.attempt)) {
+  if (inject && FaultRequested("diverge", request.run_id, request.attempt, frozen.dir)) {
     status.outcome = sim::SimOutcome::kDiverged;
     status.component = "fault_injection";
     status.message = "diverged on request (ROTORSWEEP_FAULT_INJECT)";

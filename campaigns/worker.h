@@ -15,7 +15,10 @@
 // Testing hook: the environment variable ROTORSWEEP_FAULT_INJECT, read only by the worker, holds
 // comma-separated `kind:RUN_ID` items: crash (SIGSEGV before simulating), crash_once (only on
 // attempt 1), hang (sleep until killed), hang_once, diverge (the run ends as diverged: the
-// status a NaN state or integrator failure produces, so the classification path is the real one).
+// status a NaN state or integrator failure produces, so the classification path is the real one),
+// and crash_first / hang_first: only the first execution of the run in the directory, whatever its
+// attempt (a marker OUT/logs/fault-KIND-NNNNNN records it: a requeued Slurm task runs the same
+// attempt again, and attempts are numbered on across resumes).
 #include <cstdint>
 #include <filesystem>
 #include <optional>

@@ -47,3 +47,39 @@ has_event() {
   grep -F "\"event\":\"$2\"" "$1/journal.jsonl" | grep -E "\"run\":$3[,}]" |
     grep -qE "\"attempt\":$4[,}]"
 }
+
+# The number of journal events EVENT of run RUN (any attempt): count_events DIR EVENT RUN.
+count_events() {
+  grep -F "\"event\":\"$2\"" "$1/journal.jsonl" | grep -cE "\"run\":$3[,}]" || true
+}
+
+# Waits (up to 60 s) until an array task's fragment reports that run RUN attempt ATTEMPT began,
+# and prints that task as JOB_TASK: began_task DIR RUN ATTEMPT.
+began_task() {
+  local line
+  for _ in $(seq 600); do
+    line=$(cat "$1"/slurm/journal/*.jsonl 2>/dev/null | grep -F '"event":"began"' |
+           grep -E "\"run\":$2[,}]" | grep -E "\"attempt\":$3[,}]" | head -n 1 || true)
+    if [ -n "$line" ]; then
+      echo "$line" | grep -o '"task":"[0-9_]*"' | cut -d'"' -f4
+      return 0
+    fi
+    sleep 0.1
+  done
+  fail "run $2 attempt $3 never began in an array task of $1"
+}
+
+# Waits (up to 60 s) until the campaign's jobs.jsonl names N arrays: wait_arrays DIR N.
+wait_arrays() {
+  for _ in $(seq 600); do
+    [ "$(grep -c '"kind":"array"' "$1/slurm/jobs.jsonl" 2>/dev/null || true)" -ge "$2" ] && return 0
+    sleep 0.1
+  done
+  fail "$1: fewer than $2 arrays submitted"
+}
+
+# The inode and mtime of run files FIRST..LAST (stamps DIR FIRST LAST), to show they were not rewritten.
+stamps() {
+  local id
+  for id in $(seq "$2" "$3"); do stat -c '%n %i %Y.%y' "$1/runs/$(printf '%06d.h5' "$id")"; done
+}
