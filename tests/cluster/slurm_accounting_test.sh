@@ -13,15 +13,18 @@
 #     the second execution skips runs 0-2, whose files are complete (not rewritten), flies 3-7; the
 #     first execution's "cancelled" does not end run 3's attempt; every run is journaled started
 #     once and finished once, exit 0 (before: run 3 missing, exit 3, runs 0-2 flown again).
-#   slurm_accounting_test.sh ROTORSWEEP
+#   slurm_accounting_test.sh ROTORSWEEP [SCENARIO...]   (default: A B C)
 set -euo pipefail
 source "$(dirname "$0")/test_lib.sh"
 
 need_root "the Slurm accounting test"
 need_programs slurm-wlm slurmctld slurmd sbatch squeue scancel scontrol sinfo
 need_programs munge munged
-[ $# -eq 1 ] && [ -x "$1" ] || fail "usage: slurm_accounting_test.sh ROTORSWEEP (the built executable)"
+[ $# -ge 1 ] && [ -x "$1" ] || fail "usage: slurm_accounting_test.sh ROTORSWEEP [SCENARIO...] (the built executable)"
 RS=$1
+shift
+SCENARIOS=${*:-A B C}
+want() { [[ " $SCENARIOS " == *" $1 "* ]]; }
 EIGHT=(--set /sampling/runs=8)
 
 work=$(mktemp -d /tmp/rs-slurm-acct.XXXXXX)
@@ -46,6 +49,7 @@ log "local reference (8 runs)"
 # The journal after the last campaign_started: session_events DIR.
 session_events() { awk '/"event":"campaign_started"/ {buf=""} {buf = buf $0 "\n"} END {printf "%s", buf}' "$1/journal.jsonl"; }
 
+if want A; then
 log "A. cancel the task running run 1, then resume"
 rc=0
 ROTORSWEEP_FAULT_INJECT="hang_first:1" "$RS" run "$CAMPAIGN" "${EIGHT[@]}" --out "$work/a" --backend slurm \
@@ -71,6 +75,9 @@ grep -q "pending    0" "$work/a-status.txt" || { cat "$work/a-status.txt"; fail 
 same_run_files "$work/local" "$work/a" 0 7
 [ "$(count_files "$work/a")" -eq 8 ] || fail "A: $(count_files "$work/a") files after resume"
 
+fi
+
+if want B; then
 log "B. run 2 crashes on both attempts, then resume without the fault"
 rc=0
 ROTORSWEEP_FAULT_INJECT="crash:2" "$RS" run "$CAMPAIGN" "${EIGHT[@]}" --out "$work/b" --backend slurm \
@@ -93,6 +100,9 @@ has_event "$work/b" finished 2 3 || fail "B: run 2 attempt 3 not finished"
 same_run_files "$work/local" "$work/b" 0 7
 [ "$(count_files "$work/b")" -eq 8 ] || fail "B: $(count_files "$work/b") files after resume"
 
+fi
+
+if want C; then
 log "C. scontrol requeue of the array task while run 3 runs"
 rc=0
 ROTORSWEEP_FAULT_INJECT="hang_first:3" "$RS" run "$CAMPAIGN" "${EIGHT[@]}" --out "$work/c" --backend slurm \
@@ -128,5 +138,6 @@ done
 grep -q '"event":"failed"' "$work/c/journal.jsonl" && fail "C: a failed event after the requeue"
 same_run_files "$work/local" "$work/c" 0 7
 [ "$(count_files "$work/c")" -eq 8 ] || fail "C: $(count_files "$work/c") files"
+fi
 log "accounting after cancel, crash and requeue: each attempt journaled once, the files decide"
 echo "PASS in $((SECONDS - start)) s"
