@@ -2,6 +2,7 @@
 #include "campaigns/store.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include <functional>
 
 #include "campaigns/layout/atomic_file.h"
+#include "campaigns/print_stderr.h"
 #include "campaigns/layout/sha256.h"
 #include "core/output/run_file.h"
 #include "core/version.h"
@@ -75,9 +77,10 @@ constexpr OwnName kOwnNames[] = {
 // no campaign yet (a temporary of a claim that died is one of ours too).
 bool LeftByAClaim(const fs::path& dir, const std::string& name) {
   std::error_code ec;
-  for (const char* own : {"plan.csv", "plan.json", ".lock"})
+  for (const char* own : {"plan.csv", "plan.json", ".lock", ".lock.owner"})
     if (name == own) return true;
-  for (const char* prefix : {"campaign.json.tmp.", "plan.csv.tmp.", "plan.json.tmp.", ".rotorsweep-probe-"}) {
+  for (const char* prefix : {"campaign.json.tmp.", "plan.csv.tmp.", "plan.json.tmp.", ".rotorsweep-probe-",
+                             ".lock.owner.stale."}) {
     if (name.rfind(prefix, 0) != 0) continue;
     const fs::file_status st = fs::symlink_status(dir / name, ec);
     return !fs::exists(st) || fs::is_regular_file(st);  // gone already: another claim's temporary
@@ -722,6 +725,66 @@ void Journal::SyncIfOlder(double seconds) {
 
 // ------------------------------------------------------------------------------------ lock
 
+namespace {
+
+constexpr const char* kLockOwnerName = ".lock.owner";  // the lock where flock is unsupported
+
+// flock's answer on a filesystem that does not implement it (Lustre without -o flock: ENOSYS;
+// NFS without a lock manager: ENOLCK; some FUSE filesystems: EOPNOTSUPP).
+bool FlockUnsupported(int err) { return err == ENOSYS || err == ENOLCK || err == EOPNOTSUPP; }
+
+std::string HostName() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0) return "?";
+  return name;
+}
+
+struct LockOwner {
+  bool present = false;
+  std::string host;
+  long pid = 0;
+  double heartbeat_age = 0;  // s since the file's mtime
+  ino_t inode = 0;
+};
+
+LockOwner ReadLockOwner(const fs::path& path) {
+  LockOwner o;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return o;
+  struct stat st{};
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+    o.present = true;
+    o.inode = st.st_ino;
+    o.heartbeat_age = UnixNow() - (static_cast<double>(st.st_mtim.tv_sec) + 1e-9 * static_cast<double>(st.st_mtim.tv_nsec));
+    char buffer[512] = {};
+    const ssize_t n = ::pread(fd, buffer, sizeof buffer - 1, 0);
+    const nlohmann::json j = nlohmann::json::parse(std::string(buffer, n > 0 ? static_cast<std::size_t>(n) : 0),
+                                                   nullptr, false);
+    if (j.is_object()) {
+      o.host = j.value("host", "");
+      o.pid = j.value("pid", 0L);
+    }
+  }
+  ::close(fd);
+  return o;
+}
+
+// The holder of a .lock.owner is alive: on this host, its pid runs; on another, it has beaten
+// within kLockStale seconds. A file being written (no content yet) counts as alive.
+bool LockOwnerAlive(const LockOwner& o) {
+  if (!o.present) return false;
+  if (o.host.empty()) return o.heartbeat_age < DirectoryLock::kLockStale;
+  if (o.host == HostName()) return o.pid > 0 && (::kill(static_cast<pid_t>(o.pid), 0) == 0 || errno == EPERM);
+  return o.heartbeat_age < DirectoryLock::kLockStale;
+}
+
+std::string DescribeOwner(const LockOwner& o) {
+  return fmt::format("pid {} on host {}, heartbeat {:.0f} s ago", o.pid, o.host.empty() ? "?" : o.host,
+                     std::max(o.heartbeat_age, 0.0));
+}
+
+}  // namespace
+
 DirectoryLock::DirectoryLock(const fs::path& dir) {
   const fs::path path = dir / ".lock";
   fd_ = OpenLockFile(path, O_RDWR | O_CREAT);
@@ -734,16 +797,95 @@ DirectoryLock::DirectoryLock(const fs::path& dir) {
                      true);
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const std::string pid = PidIn(fd_);
-    ::close(fd_);
-    fd_ = -1;
-    throw HeldError(dir, pid);
+    const int err = errno;
+    if (!FlockUnsupported(err)) {
+      const std::string pid = PidIn(fd_);
+      ::close(fd_);
+      fd_ = -1;
+      throw HeldError(dir, pid);
+    }
+    try {
+      TakeFallback(dir, err);
+    } catch (...) {
+      ::close(fd_);
+      fd_ = -1;
+      throw;
+    }
   }
   const std::string pid = std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd_, 0) == 0) (void)!::pwrite(fd_, pid.data(), pid.size(), 0);
 }
 
+void DirectoryLock::TakeFallback(const fs::path& dir, int flock_errno) {
+  owner_path_ = dir / kLockOwnerName;
+  static bool told = false;
+  if (!told) {
+    PrintStderr("rotorsweep: the filesystem of {} does not support flock ({}); locking the directory "
+                "with {} (host, pid, heartbeat) instead\n", dir.string(), std::strerror(flock_errno),
+                owner_path_.string());
+    told = true;
+  }
+  for (int tries = 0; tries < 5; ++tries) {
+    const int fd = ::open(owner_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      const std::string text = nlohmann::json{{"host", HostName()}, {"pid", static_cast<long>(::getpid())},
+                                              {"since", UnixNow()}}.dump() + "\n";
+      if (::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()) || ::fsync(fd) != 0) {
+        const int err = errno;
+        ::close(fd);
+        ::unlink(owner_path_.c_str());
+        throw StoreError(fmt::format("cannot write the lock file {}: {}", owner_path_.string(), std::strerror(err)),
+                         false);
+      }
+      owner_fd_ = fd;
+      last_beat_ = UnixNow();
+      return;
+    }
+    if (errno != EEXIST) {
+      throw StoreError(fmt::format("cannot create the lock file {}: {}", owner_path_.string(),
+                                   std::strerror(errno)), errno == ELOOP);
+    }
+    const LockOwner owner = ReadLockOwner(owner_path_);
+    if (!owner.present) continue;  // let go meanwhile
+    if (LockOwnerAlive(owner)) {
+      throw StoreError(fmt::format("{}: another rotorsweep process ({}; lock file {}, since this filesystem "
+                                   "has no flock) holds this directory (it is running a campaign there); wait "
+                                   "for it to end and `rotorsweep resume {}`, or choose another --out",
+                                   dir.string(), DescribeOwner(owner), owner_path_.string(), dir.string()),
+                       true);
+    }
+    // The holder is gone: move its file aside (atomic), check it was that file, and try again.
+    const fs::path aside = fs::path(owner_path_.string() + ".stale." + std::to_string(::getpid()));
+    if (::rename(owner_path_.c_str(), aside.c_str()) != 0) continue;
+    struct stat st{};
+    if (::stat(aside.c_str(), &st) == 0 && st.st_ino != owner.inode) {
+      (void)!::rename(aside.c_str(), owner_path_.c_str());  // another process's fresh lock: put it back
+      continue;
+    }
+    ::unlink(aside.c_str());
+    PrintStderr("rotorsweep: took over the lock file {} of {} ({})\n", owner_path_.string(),
+                DescribeOwner(owner), owner.host == HostName() ? "that process is gone" : "its heartbeat stopped");
+  }
+  throw StoreError(fmt::format("{}: the lock file {} kept changing hands; try again", dir.string(),
+                               owner_path_.string()), true);
+}
+
+void DirectoryLock::Heartbeat() const {
+  if (owner_fd_ < 0) return;
+  const double now = UnixNow();
+  if (now - last_beat_ < kLockHeartbeat) return;
+  (void)::futimens(owner_fd_, nullptr);
+  last_beat_ = now;
+}
+
 DirectoryLock::~DirectoryLock() {
+  if (owner_fd_ >= 0) {
+    // Remove .lock.owner only if it is still ours (a holder declared gone may have lost it).
+    struct stat mine{}, now{};
+    if (::fstat(owner_fd_, &mine) == 0 && ::stat(owner_path_.c_str(), &now) == 0 && mine.st_ino == now.st_ino)
+      ::unlink(owner_path_.c_str());
+    ::close(owner_fd_);
+  }
   if (fd_ < 0) return;
   // The pid goes with the lock: a .lock left behind names nobody (a supervisor killed with
   // SIGKILL cannot do this; its pid is overwritten by the next holder and ignored while unheld).
@@ -758,9 +900,11 @@ std::string DirectoryLock::HolderPid(const fs::path& dir) {
 bool DirectoryLock::Held(const fs::path& dir) {
   const int fd = OpenLockFile(dir / ".lock", O_RDONLY);
   if (fd < 0) return false;
-  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0;
+  const bool refused = ::flock(fd, LOCK_SH | LOCK_NB) != 0;
+  const int err = errno;
   ::close(fd);
-  return held;
+  if (refused && FlockUnsupported(err)) return LockOwnerAlive(ReadLockOwner(dir / kLockOwnerName));
+  return refused;
 }
 
 // ---------------------------------------------------------------------------------- status

@@ -161,8 +161,20 @@ class Journal {
 /// kernel if the process dies). .lock is opened O_NOFOLLOW and must be a regular file with one
 /// link. Throws StoreError (bad_input) if another process holds it (naming its pid) or .lock is a
 /// link.
+///
+/// Filesystems without flock (Lustre mounted without -o flock, NFS without a lock manager) fail
+/// flock with ENOSYS, ENOLCK or EOPNOTSUPP. Then the lock is the file OUT/.lock.owner, created
+/// O_CREAT|O_EXCL (atomic on NFS v3+ and Lustre) holding {"host", "pid", "since"}; its mtime is
+/// the heartbeat, refreshed by Heartbeat() (the supervisor calls it at every progress tick; at
+/// most every kLockHeartbeat s). It is removed when the object is destroyed. A .lock.owner whose
+/// holder is gone — same host and the pid no longer runs, or another host and no heartbeat for
+/// kLockStale s — is taken over (renamed away, then created again), saying so on stderr. The
+/// messages say which lock is in use: a refusal names the holder's host, pid and heartbeat age.
 class DirectoryLock {
  public:
+  static constexpr double kLockHeartbeat = 10;  // s between heartbeats of .lock.owner
+  static constexpr double kLockStale = 120;     // s without a heartbeat: the holder is gone
+
   explicit DirectoryLock(const std::filesystem::path& dir);
   ~DirectoryLock();
   DirectoryLock(const DirectoryLock&) = delete;
@@ -172,9 +184,18 @@ class DirectoryLock {
   /// The pid written into .lock by the process that holds it; "" when nobody holds it (a pid left
   /// by a supervisor killed with SIGKILL is ignored). The holder empties .lock when it lets go.
   static std::string HolderPid(const std::filesystem::path& dir);
+  /// Refreshes .lock.owner's heartbeat when this lock is the fallback one (no-op otherwise, and
+  /// when the last heartbeat is younger than kLockHeartbeat). Never throws.
+  void Heartbeat() const;
+  /// Whether this lock is the O_EXCL fallback (flock unsupported here).
+  bool fallback() const { return owner_fd_ >= 0; }
 
  private:
+  void TakeFallback(const std::filesystem::path& dir, int flock_errno);
   int fd_ = -1;
+  int owner_fd_ = -1;            // .lock.owner, when flock is unsupported
+  std::filesystem::path owner_path_;
+  mutable double last_beat_ = 0;
 };
 
 /// A campaign directory this process holds: created if needed, its .lock held (flock) for the life

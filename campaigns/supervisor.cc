@@ -169,6 +169,7 @@ class CampaignQueue final : public RunQueue {
 
   void Tick(int running) override {
     journal_.SyncIfOlder(1.0);
+    if (lock_) lock_->Heartbeat();  // the fallback lock file's heartbeat (no flock here)
     running_ = running;
     const double now = MonotonicSeconds();
     if (live_ || now - last_plain_ >= plain_interval_) {
@@ -193,6 +194,7 @@ class CampaignQueue final : public RunQueue {
     std::fflush(stderr);
   }
 
+  void set_lock(const DirectoryLock* lock) { lock_ = lock; }
   bool disk_full() const { return disk_full_; }
   bool journal_failed() const { return journal_failed_; }
   const std::vector<std::int64_t>& interrupted_runs() const { return interrupted_runs_; }
@@ -233,6 +235,7 @@ class CampaignQueue final : public RunQueue {
   double start_, last_plain_;
   std::set<std::int64_t> in_flight_;
   std::map<std::int64_t, int> first_attempt_;  // the attempt each run started this session with
+  const DirectoryLock* lock_ = nullptr;
   int running_ = 0;
   bool disk_full_ = false;
   bool journal_failed_ = false;
@@ -305,6 +308,7 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const CampaignSpec& spec,
   const double t0 = MonotonicSeconds();
   CampaignQueue queue(frozen, journal, totals, to_run, execution.retries, execution.retry_on, live,
                       options.plain_interval);
+  queue.set_lock(options.lock != nullptr ? options.lock : &*own_lock);
   {
     std::vector<nlohmann::json> events = options.events_before_start;
     events.push_back({{"event", "campaign_started"}, {"runs", totals.runs}, {"to_run", totals.to_run},

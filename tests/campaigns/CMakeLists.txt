@@ -16,3 +16,8 @@ add_dependencies(camp_analysis_test rotorsweep)
 rs_test(camp_sequential_test SOURCES sequential_test.cc LINK rs_campaigns rs_reduce)
 rs_test(camp_workflow_test SOURCES workflow_test.cc LINK rs_campaigns TIMEOUT 300)
 add_dependencies(camp_workflow_test rotorsweep)
+# The lock where flock is unsupported (issue 18 item 6): flock made to fail ENOSYS by LD_PRELOAD.
+add_library(rs_test_no_flock SHARED no_flock_shim.cc)
+rs_test(camp_lock_fallback_test SOURCES lock_fallback_test.cc LINK rs_campaigns TIMEOUT 120)
+target_compile_definitions(camp_lock_fallback_test PRIVATE RS_NO_FLOCK_SHIM="$<TARGET_FILE:rs_test_no_flock>")
+add_dependencies(camp_lock_fallback_test rotorsweep rs_test_no_flock)
