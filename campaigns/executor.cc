@@ -172,11 +172,13 @@ class LocalExecutor final : public Executor {
       Fork(queue, task);
       return;
     }
-    const std::vector<std::string> argv_strings = options_.command.Argv(task);
+    const auto [dir, run_id] = Locate(task.run_id);
+    const std::vector<std::string> argv_strings =
+        WorkerCommand{options_.command.executable, dir}.Argv({run_id, task.attempt});
     std::vector<char*> argv;
     for (const auto& a : argv_strings) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    const fs::path log = options_.command.out_dir / "logs" / LogFileName(task.run_id);
+    const fs::path log = LogPath(task.run_id);
     DropForeignLog(log);
 
     posix_spawn_file_actions_t actions;
@@ -260,8 +262,14 @@ class LocalExecutor final : public Executor {
     return code;
   }
 
+  // The campaign directory and run id of a queue's run id (LocalExecutorOptions::locate).
+  std::pair<fs::path, std::int64_t> Locate(std::int64_t run_id) const {
+    return options_.locate ? options_.locate(run_id) : std::pair{options_.command.out_dir, run_id};
+  }
+
   fs::path LogPath(std::int64_t run_id) const {
-    return options_.command.out_dir / "logs" / LogFileName(run_id);
+    const auto [dir, id] = Locate(run_id);
+    return dir / "logs" / LogFileName(id);
   }
 
   // The child of Fork(): one run, then _exit.
@@ -452,8 +460,8 @@ class LocalExecutor final : public Executor {
       report.worker = fmt::format("{}:{}", host_, pid);
       if (!report.has_file) {
         std::error_code ec;
-        fs::remove(output::TemporaryRunFilePath(
-                       options_.command.out_dir / "runs" / RunFileName(slot.task.run_id), pid), ec);
+        const auto [dir, id] = Locate(slot.task.run_id);
+        fs::remove(output::TemporaryRunFilePath(dir / "runs" / RunFileName(id), pid), ec);
       }
       queue.Finished(report);
     }

@@ -28,6 +28,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "campaigns/worker.h"
@@ -120,6 +121,11 @@ struct LocalExecutorOptions {
   // process and that run (the pool forks a replacement); a run no longer starts in a fresh
   // address space, which is what removes the page faults of a new process from every run.
   bool reuse_children = false;
+  // Several campaigns through one executor (SuperviseBatch): the run ids the queue hands out are
+  // batch ids, and locate(id) gives the campaign directory the run belongs to and its run id there
+  // (its log, its temporary run file, a spawned worker's command line). Empty: every run is
+  // command.out_dir's, its id as it is.
+  std::function<std::pair<std::filesystem::path, std::int64_t>(std::int64_t)> locate;
 };
 
 /// W worker processes kept busy (see above). Throws std::invalid_argument for workers < 1.

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstring>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <set>
 
@@ -324,6 +325,166 @@ CampaignTotals Supervise(const FrozenCampaign& frozen, const CampaignSpec& spec,
                      : (totals.failed > 0 || totals.missing > 0) ? 3
                                                                  : 0;
   return totals;
+}
+
+namespace {
+
+// The runs of several CampaignQueues as one queue: batch id = offset of the job + run id.
+class BatchQueue final : public RunQueue {
+ public:
+  BatchQueue(std::vector<CampaignQueue*> queues, std::vector<std::int64_t> offsets)
+      : queues_(std::move(queues)), offsets_(std::move(offsets)) {}
+
+  std::size_t Job(std::int64_t batch_id) const {
+    const auto it = std::upper_bound(offsets_.begin(), offsets_.end(), batch_id);
+    return static_cast<std::size_t>(it - offsets_.begin()) - 1;
+  }
+  RunTask Local(const RunTask& t) const { return {t.run_id - offsets_[Job(t.run_id)], t.attempt}; }
+
+  std::optional<RunTask> Next() override {
+    for (std::size_t j = 0; j < queues_.size(); ++j) {
+      if (std::optional<RunTask> t = queues_[j]->Next()) return RunTask{t->run_id + offsets_[j], t->attempt};
+    }
+    return std::nullopt;
+  }
+  bool Drained() const override {
+    return std::all_of(queues_.begin(), queues_.end(), [](const CampaignQueue* q) { return q->Drained(); });
+  }
+  void Started(const RunTask& task, const std::string& worker) override {
+    queues_[Job(task.run_id)]->Started(Local(task), worker);
+  }
+  void Finished(const RunReport& report) override {
+    RunReport local = report;
+    local.task = Local(report.task);
+    queues_[Job(report.task.run_id)]->Finished(local);
+  }
+  StopLevel stop() const override {
+    StopLevel level = StopLevel::kNone;
+    for (const CampaignQueue* q : queues_) level = std::max(level, q->stop());
+    return level;
+  }
+  void Tick(int running) override {
+    for (CampaignQueue* q : queues_) q->Tick(running);
+  }
+
+ private:
+  std::vector<CampaignQueue*> queues_;
+  std::vector<std::int64_t> offsets_;
+};
+
+}  // namespace
+
+std::vector<CampaignTotals> SuperviseBatch(const std::vector<SuperviseJob>& jobs,
+                                           const SuperviseOptions& options) {
+  std::vector<CampaignTotals> all;
+  if (jobs.empty()) return all;
+  if (options.backend != "local") {
+    for (const SuperviseJob& job : jobs) {
+      SuperviseOptions one = options;
+      one.lock = job.lock;
+      one.resumed = job.resumed;
+      one.events_before_start = job.events_before_start;
+      all.push_back(Supervise(*job.frozen, *job.spec, *job.plan, one));
+      if (all.back().interrupted) break;
+    }
+    return all;
+  }
+  std::vector<std::optional<DirectoryLock>> own_locks(jobs.size());
+  std::vector<std::unique_ptr<Journal>> journals;
+  std::vector<std::unique_ptr<CampaignQueue>> queues;
+  std::vector<std::deque<RunTask>> to_run(jobs.size());
+  all.resize(jobs.size());
+  int workers = options.workers > 0 ? options.workers : jobs.front().spec->execution.workers;
+  if (workers <= 0) workers = AvailableCores();
+  const bool live = options.progress >= 0 ? options.progress == 1 : ::isatty(2) == 1;
+  std::int64_t total_to_run = 0;
+  SignalGuard signals;
+  const double t0 = MonotonicSeconds();
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const SuperviseJob& job = jobs[j];
+    if (job.lock == nullptr) own_locks[j].emplace(job.frozen->dir);
+    CampaignTotals& totals = all[j];
+    totals.workers = workers;
+    std::vector<std::int64_t> ids;
+    for (const auto& row : job.plan->rows) ids.push_back(row.run_id);
+    const RunScan scan = ScanRuns(*job.frozen, ids, /*discard=*/true);
+    for (const auto& why : scan.discarded_invalid) PrintStderr("rotorsweep: discarded runs/{}\n", why);
+    for (std::int64_t id : ids)
+      if (!scan.done.count(id)) to_run[j].push_back({id, 1});
+    totals.runs = static_cast<std::int64_t>(ids.size());
+    totals.already_done = static_cast<std::int64_t>(scan.done.size());
+    totals.to_run = static_cast<std::int64_t>(to_run[j].size());
+    total_to_run += totals.to_run;
+    journals.push_back(std::make_unique<Journal>(job.frozen->JournalPath()));
+    queues.push_back(std::make_unique<CampaignQueue>(*job.frozen, *journals.back(), totals, to_run[j],
+                                                     job.spec->execution.retries,
+                                                     job.spec->execution.retry_on, live,
+                                                     options.plain_interval));
+    std::vector<nlohmann::json> events = job.events_before_start;
+    events.push_back({{"event", "campaign_started"}, {"runs", totals.runs}, {"to_run", totals.to_run},
+                      {"workers", totals.workers}, {"backend", options.backend},
+                      {"resumed", job.resumed}, {"pid", ::getpid()}});
+    for (const auto& t : to_run[j]) events.push_back({{"event", "queued"}, {"run", t.run_id}});
+    if (!journals.back()->AppendAll(std::move(events)) || !journals.back()->Sync()) {
+      throw StoreError(fmt::format("cannot write the journal {}: {}", job.frozen->JournalPath().string(),
+                                   std::strerror(journals.back()->last_errno())), false);
+    }
+  }
+  std::vector<std::int64_t> offsets;
+  std::int64_t next = 0;
+  for (const SuperviseJob& job : jobs) {
+    offsets.push_back(next);
+    next += static_cast<std::int64_t>(job.plan->rows.size());
+  }
+  if (total_to_run > 0) {
+    std::vector<CampaignQueue*> raw;
+    for (auto& q : queues) raw.push_back(q.get());
+    BatchQueue batch(raw, offsets);
+    LocalExecutorOptions local;
+    local.command.executable = options.executable.empty() ? SelfExecutable() : options.executable;
+    local.command.out_dir = jobs.front().frozen->dir;
+    local.workers = static_cast<int>(std::min<std::int64_t>(workers, total_to_run));
+    local.timeout = jobs.front().spec->execution.timeout;
+    local.locate = [&jobs, &batch](std::int64_t id) {
+      const std::size_t j = batch.Job(id);
+      return std::pair{jobs[j].frozen->dir, batch.Local({id, 1}).run_id};
+    };
+    if (options.launch != "spawn") {
+      local.reuse_children = options.launch == "pool";
+      local.run_in_child = [&jobs, &batch](const RunTask& task) {
+        const SuperviseJob& job = jobs[batch.Job(task.run_id)];
+        return WorkerRun(*job.frozen, *job.spec, *job.plan, batch.Local(task).run_id, task.attempt);
+      };
+      for (std::size_t j = 0; j < jobs.size(); ++j) {
+        if (to_run[j].empty()) continue;
+        WarmUpForkedRuns(*jobs[j].frozen, *jobs[j].spec, *jobs[j].plan, {to_run[j].front().run_id});
+        break;
+      }
+    }
+    MakeLocalExecutor(local)->Drive(batch);
+    for (std::size_t j = 0; j < jobs.size(); ++j)
+      if (all[j].to_run > 0) queues[j]->PrintProgress(MonotonicSeconds(), true);
+  }
+  const double wall = MonotonicSeconds() - t0;
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    CampaignTotals& totals = all[j];
+    CampaignQueue& queue = *queues[j];
+    totals.wall = wall;
+    totals.interrupted = g_interrupts > 0;
+    totals.missing = queue.leftover();
+    const char* reason = totals.interrupted        ? "interrupted"
+                         : queue.disk_full()       ? "disk_full"
+                         : queue.journal_failed()  ? "journal_error"
+                                                   : "complete";
+    queue.Write({{"event", "campaign_stopped"}, {"reason", reason}, {"results", totals.results},
+                 {"failed", totals.failed}, {"missing", totals.missing}, {"wall", totals.wall},
+                 {"interrupted_runs", queue.interrupted_runs()}});
+    journals[j]->Sync();
+    totals.exit_code = totals.interrupted                          ? 130
+                       : (totals.failed > 0 || totals.missing > 0) ? 3
+                                                                   : 0;
+  }
+  return all;
 }
 
 }  // namespace rotorsweep::campaigns

@@ -73,4 +73,26 @@ std::string OutcomeLabel(const std::string& outcome);
 CampaignTotals Supervise(const FrozenCampaign& frozen, const CampaignSpec& spec,
                          const dispersions::RunPlan& plan, const SuperviseOptions& options);
 
+/// One campaign of a batch (SuperviseBatch): its directory (claimed: `lock` held by the caller),
+/// settings and plan, as Supervise takes them.
+struct SuperviseJob {
+  const FrozenCampaign* frozen = nullptr;
+  const CampaignSpec* spec = nullptr;
+  const dispersions::RunPlan* plan = nullptr;
+  const DirectoryLock* lock = nullptr;
+  bool resumed = false;
+  std::vector<nlohmann::json> events_before_start;
+};
+
+/// Several campaigns at once through one executor, for callers that have several small campaigns
+/// ready together (optimize's evaluations of one iteration): the local backend's W workers (pool,
+/// fork or spawn) take the runs of job 0, then job 1, ..., without a barrier between campaigns,
+/// so a worker that finishes its last run of one campaign starts a run of the next. Each campaign
+/// gets its own journal, exactly the events Supervise writes, and its own totals (returned in job
+/// order); the per-attempt timeout is job 0's execution.timeout, retries each job's own. Other
+/// backends (whose executors serve one campaign per submission) supervise the jobs one after
+/// another. options.lock, resumed and events_before_start are the jobs' own. Throws as Supervise.
+std::vector<CampaignTotals> SuperviseBatch(const std::vector<SuperviseJob>& jobs,
+                                           const SuperviseOptions& options);
+
 }  // namespace rotorsweep::campaigns
