@@ -260,8 +260,18 @@ int Main(int argc, char** argv, const campaigns::ExecutorFactory& mpi_executor) 
     sub->add_option("--set", opt.sets, "Override a campaign value: /json/pointer=value");
     sub->add_option("-w,--workers", opt.workers, "Worker processes at once (default: the "
                     "campaign's execution.workers; 0 there: every core)")->check(WholeNumberAtLeast(0));
-    sub->add_option("--backend", opt.backend, "Executor: local, mpi (under mpirun)")
-        ->check(CLI::IsMember({"local", "mpi"}));
+    sub->add_option("--backend", opt.backend, "Executor of every evaluation: local, slurm (a job "
+                    "array per evaluation), mpi (under mpirun): docs/optimize.md")
+        ->check(CLI::IsMember({"local", "slurm", "mpi"}));
+    sub->add_option("--slurm-partition", opt.slurm_partition, "Slurm partition (default: the site's)");
+    sub->add_option("--slurm-account", opt.slurm_account, "Slurm account");
+    sub->add_option("--slurm-time", opt.slurm_time, "Time limit of one array task (Slurm syntax)");
+    sub->add_option("--slurm-mem", opt.slurm_mem, "Memory of one array task (Slurm syntax: 2G)");
+    sub->add_option("--runs-per-task", opt.runs_per_task, "Runs one Slurm array task works in turn "
+                    "(default 10)")->check(WholeNumberAtLeast(1));
+    sub->add_option("--slurm-max-running", opt.slurm_max_running,
+                    "Array tasks running at once (%M throttle; 0 = no throttle)")->check(WholeNumberAtLeast(0));
+    sub->add_option("--slurm-extra", opt.slurm_extra, "More sbatch arguments, blank-separated");
     sub->add_option("--launch", opt.launch, "Local backend: pool, fork, spawn (as run)")
         ->check(CLI::IsMember({"fork", "pool", "spawn"}));
     sub->add_flag("-q,--quiet", opt.quiet, "No line per evaluation");

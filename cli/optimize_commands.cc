@@ -9,12 +9,14 @@
 
 #include "campaigns/mpi_launch.h"
 #include "campaigns/print_stderr.h"
+#include "campaigns/slurm_executor.h"
 #include "campaigns/store.h"
 #include "cli/exit_codes.h"
 #include "cli/guarded.h"
 #include "core/config/error.h"
 #include "optimize/search.h"
 #include "optimize/spec.h"
+#include "reduce/display.h"
 
 namespace rotorsweep::cli {
 namespace {
@@ -22,11 +24,25 @@ namespace {
 optimize::SearchOptions SearchOptionsOf(const OptimizeCommandOptions& o) {
   if (o.out.empty()) throw std::invalid_argument("--out DIR is required");
   if (o.backend == "mpi" && !o.mpi_executor) campaigns::ExecMpiLauncher();
-  if (o.backend != "local" && o.backend != "mpi") {
-    throw std::invalid_argument(fmt::format("--backend {}: optimize and worst-case run on local or "
-                                            "mpi (Slurm: not wired yet, docs/optimize.md)", o.backend));
+  if (o.backend != "local" && o.backend != "mpi" && o.backend != "slurm") {
+    throw std::invalid_argument(fmt::format("--backend {}: optimize and worst-case run on local, "
+                                            "slurm or mpi", o.backend));
   }
   optimize::SearchOptions s;
+  if (o.backend == "slurm") {
+    // Each evaluation's first submission takes these; a continued evaluation keeps its own.
+    campaigns::SlurmOptions& slurm = s.execution.slurm;
+    if (!o.slurm_partition.empty()) slurm.partition = o.slurm_partition;
+    if (!o.slurm_account.empty()) slurm.account = o.slurm_account;
+    if (!o.slurm_time.empty()) slurm.time = o.slurm_time;
+    if (!o.slurm_mem.empty()) slurm.mem = o.slurm_mem;
+    if (!o.slurm_extra.empty()) slurm.extra = campaigns::SplitSlurmExtra(o.slurm_extra);
+    if (o.runs_per_task > 0) slurm.runs_per_task = o.runs_per_task;
+    if (o.slurm_max_running >= 0) slurm.max_running = o.slurm_max_running;
+    std::string text;
+    for (const std::string& e : slurm.Validate()) text += (text.empty() ? "" : "; ") + e;
+    if (!text.empty()) throw std::invalid_argument("--backend slurm: " + text);
+  }
   s.out = o.out;
   s.quiet = o.quiet;
   s.execution.workers = o.workers;
@@ -86,13 +102,19 @@ int WorstCase(const OptimizeCommandOptions& options) {
       fmt::print("stopped    interrupted; run the same command to resume\n");
       return r.exit_code;
     }
-    fmt::print("worst case {} = {} {} ({} evaluations; NLopt {})\n", w.metric, G(r.value), w.unit,
+    // In the user's units: the ones the campaign wrote for each input, degrees for angles.
+    auto shown = [](double si, const reduce::DisplayUnit& u) {
+      return std::isfinite(si) ? reduce::FormatWithUnit(si, u) : std::string("no value");
+    };
+    fmt::print("worst case {} = {} ({} evaluations; NLopt {})\n", w.metric, shown(r.value, w.shown),
                r.evaluations.size(), r.nlopt_result);
-    for (const optimize::WorstInput& in : r.inputs)
-      fmt::print("           {} = {:.6g} {}  (searched {:.6g} .. {:.6g}, nominal {:.6g})\n", in.input.pointer,
-                 in.value, in.input.unit, in.input.lower, in.input.upper, in.input.nominal);
-    fmt::print("replay     {}/{}: {} {} ({}); rotorsweep rerun {}/{} 0 --out worst.h5\n", options.out,
-               r.replay_dir, G(r.replay_value), w.unit, r.replay_outcome, options.out, r.replay_dir);
+    for (const optimize::WorstInput& in : r.inputs) {
+      const reduce::DisplayUnit& u = in.input.shown;
+      fmt::print("           {} = {}  (searched {} .. {}, nominal {})\n", in.input.pointer, shown(in.value, u),
+                 shown(in.input.lower, u), shown(in.input.upper, u), shown(in.input.nominal, u));
+    }
+    fmt::print("replay     {}/{}: {} ({}); rotorsweep rerun {}/{} 0 --out worst.h5\n", options.out,
+               r.replay_dir, shown(r.replay_value, w.shown), r.replay_outcome, options.out, r.replay_dir);
     fmt::print("note       a worst case found by search, not a proof that none is worse\n");
     fmt::print("wall       {:.1f} s ({:.1f} s flying)\nreport     {}/report/index.html, {}/result.json\n",
                r.wall, r.fly_wall, options.out, options.out);

@@ -13,7 +13,11 @@ struct OptimizeCommandOptions {
   std::vector<std::string> sets;   // "/pointer=value" on the campaign document
   std::string out;                 // the optimisation directory
   int workers = 0;                 // 0: the campaign's execution.workers (0 there: every core)
-  std::string backend = "local";   // local | mpi (under mpirun, through rotorsweep-mpi)
+  std::string backend = "local";   // local | slurm (job arrays) | mpi (under mpirun, through rotorsweep-mpi)
+  // --backend slurm (campaigns/slurm_executor.h): as `run`'s flags; "" / -1: not given (defaults)
+  std::string slurm_partition, slurm_account, slurm_time, slurm_mem, slurm_extra;
+  int runs_per_task = -1;
+  int slurm_max_running = -1;
   std::string launch = "pool";     // pool | fork | spawn
   bool quiet = false;              // no line per evaluation
   campaigns::ExecutorFactory mpi_executor;  // --backend mpi: the MPI executor (rank 0)

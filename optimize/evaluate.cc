@@ -55,35 +55,87 @@ campaigns::LoadedCampaign DeriveCampaign(const campaigns::LoadedCampaign& base, 
 
 Flown FlyCampaign(const campaigns::LoadedCampaign& campaign, const std::filesystem::path& dir,
                   const ExecutionOptions& execution, bool keep_tracks) {
-  Flown flown;
+  return FlyCampaigns({Flight{&campaign, dir, keep_tracks}}, execution).front();
+}
+
+std::vector<Flown> FlyCampaigns(const std::vector<Flight>& flights, const ExecutionOptions& execution) {
+  std::vector<Flown> flown(flights.size());
   const double t0 = campaigns::MonotonicSeconds();
+  bool interrupted = false;
+  double fly_wall = 0;
   {
-    std::error_code ec;
-    std::filesystem::create_directories(dir.parent_path(), ec);  // OUT/evals/
-    const campaigns::ClaimedCampaign claimed = campaigns::ClaimCampaignDirectory(dir, campaign);
+    std::vector<campaigns::ClaimedCampaign> claimed;
+    for (const Flight& f : flights) {
+      std::error_code ec;
+      std::filesystem::create_directories(f.dir.parent_path(), ec);  // OUT/evals/
+      claimed.push_back(campaigns::ClaimCampaignDirectory(f.dir, *f.campaign));
+    }
     campaigns::SuperviseOptions so;
-    so.lock = claimed.lock.get();
     so.workers = execution.workers;
     so.backend = execution.backend;
     so.make_executor = execution.make_executor;
     so.launch = execution.launch;
-    so.resumed = claimed.continued;
     so.progress = execution.progress;
     so.plain_interval = 30;
-    if (claimed.analysis_updated) so.events_before_start.push_back(*claimed.analysis_updated);
     const double t1 = campaigns::MonotonicSeconds();
-    flown.totals = campaigns::Supervise(claimed.frozen, campaign.spec, campaign.plan, so);
-    flown.fly_wall = campaigns::MonotonicSeconds() - t1;
+    if (execution.backend == "slurm") {
+      // The Slurm executor is made per campaign: it keys the queue check and its jobs on the hash.
+      for (std::size_t i = 0; i < flights.size() && !interrupted; ++i) {
+        const campaigns::FrozenCampaign& frozen = claimed[i].frozen;
+        const campaigns::SlurmOptions slurm =
+            campaigns::StoredSlurmOptions(frozen.dir).value_or(execution.slurm);
+        campaigns::CheckSlurmQueueIdle(frozen.dir, frozen.hash);
+        campaigns::SuperviseOptions one = so;
+        one.lock = claimed[i].lock.get();
+        one.resumed = claimed[i].continued;
+        if (claimed[i].analysis_updated) one.events_before_start.push_back(*claimed[i].analysis_updated);
+        one.make_executor = [slurm, hash = frozen.hash](const campaigns::LocalExecutorOptions& local) {
+          campaigns::SlurmExecutorOptions s;
+          s.command = local.command;
+          s.slurm = slurm;
+          s.timeout = local.timeout;
+          s.campaign_hash = hash;
+          return campaigns::MakeSlurmExecutor(s);
+        };
+        flown[i].totals = campaigns::Supervise(frozen, flights[i].campaign->spec, flights[i].campaign->plan, one);
+        interrupted = flown[i].totals.interrupted;
+      }
+    } else {
+      std::vector<campaigns::SuperviseJob> jobs;
+      for (std::size_t i = 0; i < flights.size(); ++i) {
+        campaigns::SuperviseJob job;
+        job.frozen = &claimed[i].frozen;
+        job.spec = &flights[i].campaign->spec;
+        job.plan = &flights[i].campaign->plan;
+        job.lock = claimed[i].lock.get();
+        job.resumed = claimed[i].continued;
+        if (claimed[i].analysis_updated) job.events_before_start.push_back(*claimed[i].analysis_updated);
+        jobs.push_back(std::move(job));
+      }
+      const std::vector<campaigns::CampaignTotals> totals = campaigns::SuperviseBatch(jobs, so);
+      for (std::size_t i = 0; i < totals.size(); ++i) {
+        flown[i].totals = totals[i];
+        interrupted = interrupted || totals[i].interrupted;
+      }
+      interrupted = interrupted || totals.size() < flights.size();
+    }
+    fly_wall = campaigns::MonotonicSeconds() - t1;
   }
-  if (flown.totals.interrupted) {
-    flown.wall = campaigns::MonotonicSeconds() - t0;
-    return flown;
+  for (Flown& f : flown) {
+    f.fly_wall = fly_wall;
+    f.batch_size = static_cast<int>(flights.size());
+    f.totals.interrupted = f.totals.interrupted || interrupted;
   }
-  reduce::ReduceOptions ro;
-  ro.keep_tracks = keep_tracks;
-  ro.processes = 1;  // a mini-campaign is small: threads, no reader processes
-  flown.reduced = reduce::Reduce(dir, ro);
-  flown.wall = campaigns::MonotonicSeconds() - t0;
+  if (!interrupted) {
+    for (std::size_t i = 0; i < flights.size(); ++i) {
+      reduce::ReduceOptions ro;
+      ro.keep_tracks = flights[i].keep_tracks;
+      ro.processes = 1;  // a mini-campaign is small: threads, no reader processes
+      flown[i].reduced = reduce::Reduce(flights[i].dir, ro);
+    }
+  }
+  const double wall = campaigns::MonotonicSeconds() - t0;
+  for (Flown& f : flown) f.wall = wall;
   return flown;
 }
 

@@ -33,6 +33,7 @@
 
 #include "campaigns/campaign_schema.h"
 #include "campaigns/executor_factory.h"
+#include "campaigns/slurm_executor.h"
 #include "campaigns/supervisor.h"
 #include "optimize/spec.h"
 #include "reduce/reduce.h"
@@ -46,6 +47,9 @@ struct ExecutionOptions {
   campaigns::ExecutorFactory make_executor;
   std::string launch = "pool";        // local: pool | fork | spawn
   int progress = 0;                   // as SuperviseOptions::progress
+  // backend slurm: the submission options of an evaluation's first submission (a continued
+  // evaluation keeps the ones it was first submitted with, OUT/evals/N/slurm/options.json).
+  campaigns::SlurmOptions slurm;
 };
 
 /// What a derived campaign changes in the problem's campaign.
@@ -70,8 +74,16 @@ campaigns::LoadedCampaign DeriveCampaign(const campaigns::LoadedCampaign& base, 
 struct Flown {
   campaigns::CampaignTotals totals;
   reduce::ReduceResult reduced;
-  double wall = 0;          // s: claim, supervise and reduce
-  double fly_wall = 0;      // s: supervise only
+  double wall = 0;          // s: claim, supervise and reduce (of the whole batch: FlyCampaigns)
+  double fly_wall = 0;      // s: supervise only (of the whole batch)
+  int batch_size = 1;       // campaigns flown together with this one
+};
+
+/// One campaign to fly: the derived campaign, its directory, whether reduce keeps its tracks.
+struct Flight {
+  const campaigns::LoadedCampaign* campaign = nullptr;
+  std::filesystem::path dir;
+  bool keep_tracks = false;
 };
 
 /// Claims `dir` for `campaign` (continuing it when it holds the same campaign), flies its missing
@@ -79,6 +91,14 @@ struct Flown {
 /// campaign in `dir`, ...) and what Reduce throws.
 Flown FlyCampaign(const campaigns::LoadedCampaign& campaign, const std::filesystem::path& dir,
                   const ExecutionOptions& execution, bool keep_tracks);
+
+/// FlyCampaign of several campaigns at once: every directory claimed, then all their runs through
+/// one pool (campaigns::SuperviseBatch: a worker that finishes the last run of one campaign takes
+/// a run of the next, no barrier between them), then each reduced. Slurm and MPI: one campaign
+/// after another (their executors serve one campaign per submission). Returns one Flown per
+/// flight, in order; when interrupted, every Flown says so (totals.interrupted) and none is
+/// reduced. Throws as FlyCampaign.
+std::vector<Flown> FlyCampaigns(const std::vector<Flight>& flights, const ExecutionOptions& execution);
 
 /// The values of `metric` (summary metric or derived column) of the attempted runs of `cell`
 /// (done and failed), NaN for a run without one. Throws std::invalid_argument when the runs carry

@@ -9,6 +9,7 @@
 
 #include "campaigns/layout/atomic_file.h"
 #include "core/config/units.h"
+#include "reduce/display.h"
 
 namespace rotorsweep::optimize {
 namespace {
@@ -128,7 +129,8 @@ json OptimizeResultJson(const Problem& problem, const OptimizeResult& r) {
       cs.push_back({{"name", c.name}, {"value", Num(c.value)}, {"threshold", Num(c.threshold)}, {"g", c.g}});
     evals.push_back({{"index", e.index}, {"x", e.x}, {"objective", Num(e.objective)}, {"f", e.f},
                      {"feasible", e.feasible}, {"constraints", cs}, {"n", e.n},
-                     {"n_without_value", e.n_without_value}, {"dir", e.dir}});
+                     {"n_without_value", e.n_without_value}, {"dir", e.dir}, {"batch", e.batch},
+                     {"batch_size", e.batch_size}});
   }
   json design = json::array();
   if (r.best >= 0) {
@@ -152,6 +154,7 @@ json OptimizeResultJson(const Problem& problem, const OptimizeResult& r) {
                          {"unit", s.objective.unit}}},
           {"algorithm", s.algorithm.name},
           {"nlopt_result", r.nlopt_result},
+          {"speculated_unused", r.speculated_unused},
           {"runs_per_evaluation", problem.campaign.plan.rows.size()},
           {"evaluations", evals},
           {"best", r.best >= 0 ? json(r.evaluations[static_cast<std::size_t>(r.best)].index) : json(nullptr)},
@@ -271,23 +274,35 @@ json WorstCaseResultJson(const Problem& problem, const WorstCaseResult& r) {
     inputs.push_back({{"pointer", in.input.pointer}, {"name", in.input.name}, {"unit", in.input.unit},
                       {"value", in.value}, {"lower", in.input.lower}, {"upper", in.input.upper},
                       {"nominal", in.input.nominal},
-                      {"interval", in.input.bounded ? "support" : "probability_region"}});
+                      {"interval", in.input.bounded ? "support" : "probability_region"},
+                      {"shown", {{"unit", in.input.shown.symbol},
+                                 {"value", in.value / in.input.shown.scale},
+                                 {"lower", in.input.lower / in.input.shown.scale},
+                                 {"upper", in.input.upper / in.input.shown.scale},
+                                 {"nominal", in.input.nominal / in.input.shown.scale}}}});
   json held = json::array();
-  for (const auto& [p, v] : w.held) held.push_back({{"pointer", p}, {"value", v}});
+  for (std::size_t i = 0; i < w.held.size(); ++i) {
+    const reduce::DisplayUnit& u = w.held_shown[i];
+    held.push_back({{"pointer", w.held[i].first}, {"value", w.held[i].second},
+                    {"shown", {{"unit", u.symbol}, {"value", w.held[i].second / u.scale}}}});
+  }
   json evals = json::array();
   for (const Evaluation& e : r.evaluations)
-    evals.push_back({{"phase", e.phase}, {"index", e.index}, {"x", e.x}, {"value", Num(e.objective)}, {"dir", e.dir}});
+    evals.push_back({{"phase", e.phase}, {"index", e.index}, {"x", e.x}, {"value", Num(e.objective)}, {"dir", e.dir},
+                     {"batch", e.batch}, {"batch_size", e.batch_size}});
   return {{"kind", "worst_case"},
           {"campaign", problem.file},
           {"campaign_hash", problem.campaign.hash},
           {"metric", w.metric}, {"unit", w.unit}, {"sense", w.maximize ? "maximize" : "minimize"},
           {"cell", w.cell},
           {"value", Num(r.value)},
+          {"shown", {{"unit", w.shown.symbol}, {"value", Num(r.value / w.shown.scale)}}},
           {"replay", {{"dir", r.replay_dir}, {"value", Num(r.replay_value)}, {"outcome", r.replay_outcome},
                       {"command", fmt::format("rotorsweep rerun OUT/{} 0 --out worst.h5", r.replay_dir)}}},
           {"inputs", inputs}, {"held", held},
           {"evaluations", evals},
           {"nlopt_result", r.nlopt_result},
+          {"speculated_unused", r.speculated_unused},
           {"statement", "This search found the worst case among the points it flew. It is not a proof "
                         "that no input inside the searched region gives a worse value."},
           {"wall", r.wall}, {"fly_wall", r.fly_wall}};
@@ -302,23 +317,29 @@ void WriteWorstCaseReport(const fs::path& out, const Problem& problem, const Wor
       "dispersion bounds (unbounded distributions: the central {:g} % of each) and reports the "
       "{} {} it found. An input combination it did not fly may be worse.</p>",
       r.evaluations.size(), 100 * w.probability_region, w.maximize ? "largest" : "smallest", Escape(w.metric));
+  const std::string metric_unit = Escape(reduce::PrettyUnit(w.shown.symbol));
   body += fmt::format("<p>Campaign <code>{}</code>, trade cell {}. Worst {} = <b>{} {}</b> (replay: {} {}, "
                       "outcome {}). Replay it with <code>rotorsweep rerun OUT/{} 0 --out worst.h5</code> "
                       "(bit-identical to <code>OUT/{}/runs/000000.h5</code>).</p>",
-                      Escape(problem.file), w.cell, Escape(w.metric), G(r.value), Escape(w.unit),
-                      G(r.replay_value), Escape(w.unit), Escape(r.replay_outcome), r.replay_dir, r.replay_dir);
+                      Escape(problem.file), w.cell, Escape(w.metric), G(r.value / w.shown.scale), metric_unit,
+                      G(r.replay_value / w.shown.scale), metric_unit, Escape(r.replay_outcome), r.replay_dir,
+                      r.replay_dir);
   body += "<h2>Inputs of the worst case</h2><table><tr><th class=l>input</th><th>worst</th><th>nominal</th>"
           "<th>searched from</th><th>to</th><th class=l>interval</th></tr>";
-  for (const WorstInput& in : r.inputs)
+  for (const WorstInput& in : r.inputs) {
+    const double k = in.input.shown.scale;
+    const std::string unit = Escape(reduce::PrettyUnit(in.input.shown.symbol));
     body += fmt::format("<tr><td class=l><code>{}</code></td><td>{} {}</td><td>{}</td><td>{}</td><td>{}</td><td class=l>{}</td></tr>",
-                        Escape(in.input.pointer), G(in.value), Escape(in.input.unit), G(in.input.nominal),
-                        G(in.input.lower), G(in.input.upper),
+                        Escape(in.input.pointer), G(in.value / k), unit, G(in.input.nominal / k),
+                        G(in.input.lower / k), G(in.input.upper / k),
                         in.input.bounded ? "the distribution's support" : "central probability region");
+  }
   body += "</table>";
   if (!w.held.empty()) {
     body += "<p>Held (not searched): ";
     for (std::size_t i = 0; i < w.held.size(); ++i)
-      body += fmt::format("{}<code>{}</code> = {}", i ? ", " : "", Escape(w.held[i].first), G(w.held[i].second));
+      body += fmt::format("{}<code>{}</code> = {}", i ? ", " : "", Escape(w.held[i].first),
+                          Escape(reduce::FormatWithUnit(w.held[i].second, w.held_shown[i])));
     body += ". The scenario's own random streams (turbulence, navigation) are those of run 0 at the campaign seed in every evaluation.</p>";
   }
   std::vector<Series> phases;
@@ -330,13 +351,13 @@ void WriteWorstCaseReport(const fs::path& out, const Problem& problem, const Wor
     for (const Evaluation& e : r.evaluations) {
       if (e.phase != phase) { continue; }
       s.x.push_back(k);
-      s.y.push_back(e.objective);
+      s.y.push_back(e.objective / w.shown.scale);
       ++k;
     }
     if (!s.x.empty()) phases.push_back(s);
   }
   body += "<h2>Search</h2>" + Plot(fmt::format("{} per evaluation", w.metric), phases, "evaluation (in order)",
-                                   fmt::format("{} [{}]", w.metric, w.unit));
+                                   fmt::format("{} [{}]", w.metric, reduce::PrettyUnit(w.shown.symbol)));
   body += fmt::format("<p>NLopt: {}.</p>", Escape(r.nlopt_result));
   if (!r.track.time.empty()) {
     body += "<h2>Trajectory of the worst case (replay)</h2>";
@@ -344,12 +365,14 @@ void WriteWorstCaseReport(const fs::path& out, const Problem& problem, const Wor
     body += Plot("Height", {{"height", "#1f5fbf", r.track.time, r.track.height, false}}, "time [s]", "height [m]");
   }
   body += "<h2>Evaluations</h2><table><tr><th class=l>phase</th><th>#</th>";
-  for (const WorstInput& in : r.inputs) body += fmt::format("<th>{} [{}]</th>", Escape(in.input.name), Escape(in.input.unit));
-  body += fmt::format("<th>{} [{}]</th></tr>", Escape(w.metric), Escape(w.unit));
+  for (const WorstInput& in : r.inputs)
+    body += fmt::format("<th>{} [{}]</th>", Escape(in.input.name), Escape(reduce::PrettyUnit(in.input.shown.symbol)));
+  body += fmt::format("<th>{} [{}]</th></tr>", Escape(w.metric), metric_unit);
   for (const Evaluation& e : r.evaluations) {
     body += fmt::format("<tr><td class=l>{}</td><td>{}</td>", e.phase, e.index);
-    for (double x : e.x) body += "<td>" + G(x) + "</td>";
-    body += "<td>" + G(e.objective) + "</td></tr>";
+    for (std::size_t i = 0; i < e.x.size() && i < r.inputs.size(); ++i)
+      body += "<td>" + G(e.x[i] / r.inputs[i].input.shown.scale) + "</td>";
+    body += "<td>" + G(e.objective / w.shown.scale) + "</td></tr>";
   }
   body += "</table>";
   WriteBoth(out, result, Page("Worst-case search inside the dispersions", body));

@@ -10,7 +10,9 @@
 #include <cmath>
 #include <exception>
 #include <fstream>
+#include <map>
 #include <memory>
+#include <stdexcept>
 
 #include "campaigns/layout/atomic_file.h"
 #include "campaigns/layout/layout.h"
@@ -18,6 +20,7 @@
 #include "campaigns/store.h"
 #include "core/config/units.h"
 #include "optimize/report.h"
+#include "reduce/display.h"
 #include "reduce/stats.h"
 
 namespace rotorsweep::optimize {
@@ -80,7 +83,8 @@ json EvaluationJson(const Evaluation& e) {
           {"f", e.f}, {"objective", std::isfinite(e.objective) ? json(e.objective) : json(nullptr)},
           {"constraints", cs}, {"feasible", e.feasible}, {"n", e.n},
           {"n_without_value", e.n_without_value}, {"runs", e.runs}, {"done", e.done},
-          {"failed", e.failed}, {"wall", e.wall}, {"fly_wall", e.fly_wall}, {"dir", e.dir}};
+          {"failed", e.failed}, {"wall", e.wall}, {"fly_wall", e.fly_wall}, {"dir", e.dir},
+          {"batch", e.batch}, {"batch_size", e.batch_size}};
 }
 
 Evaluation EvaluationFromJson(const json& j) {
@@ -99,6 +103,8 @@ Evaluation EvaluationFromJson(const json& j) {
   e.done = j.at("done").get<int>();
   e.failed = j.at("failed").get<int>();
   e.dir = j.at("dir").get<std::string>();
+  e.batch = j.value("batch", e.index);  // journals before batches: one evaluation each
+  e.batch_size = j.value("batch_size", 1);
   e.from_journal = true;
   return e;
 }
@@ -154,57 +160,158 @@ class Workspace {
 
 struct Interrupted {};
 
-// Answers NLopt's requests in order: from the journal when it holds that index and design,
-// otherwise by flying the design.
+// A design to fly: its flight number (evals/NNNNNN) and scaled design.
+struct Point {
+  int flight = 0;
+  std::vector<double> z;
+};
+
+// Answers NLopt's requests (docs/optimize.md, "Parallelism"). NLopt asks for one design at a time
+// and needs its value before it asks for the next, but it is deterministic (isres and crs2
+// seeded), so the algorithm can be replayed from the start as often as needed (its own cost is
+// microseconds per design), and batches of designs are found by speculation:
+//   - a pass answers every design flown so far (keyed by the scaled design, bit for bit) and
+//     confirms them in the order asked: the evaluations of the result;
+//   - at the first design not flown yet it goes on with placeholder values, twice: probe "high"
+//     answers each unknown design with a value worse than any real one (constraints violated),
+//     rising with each unknown; probe "low" with one better than any (constraints satisfied),
+//     falling. Designs that both probes ask at the same place of the sequence did not depend on
+//     the unknown values there (an iteration of DIRECT, a generation of ISRES, the initial
+//     population of CRS2, BOBYQA's initial points): the unknown designs up to the first place
+//     where the probes differ are flown together, one batch through one pool, and the replay
+//     starts again. The first unknown design is always in it, so a sequential step (COBYLA's)
+//     flies one design, as before.
+// The result is that of a one-at-a-time evaluation bit for bit — the last pass answers every
+// design with its real value — whatever the speculation did; a speculated design the real
+// sequence does not ask (both probes agreed, the real values took a third branch) is flown in
+// vain and counted (Unused()).
 class Evaluator {
  public:
-  using Fly = std::function<Evaluation(int index, const std::vector<double>& z)>;
-  Evaluator(Workspace& ws, Fly fly, std::function<void(const Evaluation&)> print)
-      : ws_(ws), fly_(std::move(fly)), print_(std::move(print)) {}
+  using FlyBatch = std::function<std::vector<Evaluation>(const std::vector<Point>&)>;
+  enum class Mode { kHigh, kLow };
 
-  const Evaluation& At(const std::vector<double>& z, const std::string& phase) {
-    if (!evaluations.empty() && evaluations.back().z == z) return evaluations.back();
-    const int index = static_cast<int>(evaluations.size());
-    Evaluation e;
-    const auto same = std::find_if(evaluations.begin(), evaluations.end(),
-                                   [&](const Evaluation& p) { return p.z == z; });
-    if (same != evaluations.end() && static_cast<std::size_t>(index) >= ws_.past().size()) {
-      // A design asked for again: the same campaign, so the same result (nothing flown).
-      e = *same;
-      e.index = index;
-      e.phase = phase;
-      e.wall = e.fly_wall = 0;
-      e.from_journal = false;
-      ws_.journal().Append(EvaluationJson(e));
-      ws_.journal().Sync();
-    } else if (static_cast<std::size_t>(index) < ws_.past().size()) {
-      e = EvaluationFromJson(ws_.past()[static_cast<std::size_t>(index)]);
-      if (e.index != index || e.z != z || e.phase != phase) {
-        throw campaigns::StoreError(
-            fmt::format("the journal's evaluation {} is of another design than this run asks for "
-                        "(the directory was made by another build or edited): choose a new --out",
-                        index), true);
-      }
-    } else {
-      e = fly_(index, z);
-      e.index = index;
-      e.phase = phase;
-      if (interrupted) throw Interrupted{};
-      ws_.journal().Append(EvaluationJson(e));
-      ws_.journal().Sync();
+  Evaluator(Workspace& ws, FlyBatch fly, std::function<void(const Evaluation&)> print, int max_batch)
+      : ws_(ws), fly_(std::move(fly)), print_(std::move(print)),
+        max_batch_(static_cast<std::size_t>(std::max(1, max_batch))) {
+    for (const json& j : ws_.past()) {
+      Evaluation e = EvaluationFromJson(j);
+      flights_ = std::max(flights_, e.index + 1);
+      flown_.emplace(e.z, std::move(e));
     }
-    evaluations.push_back(std::move(e));
-    print_(evaluations.back());
-    return evaluations.back();
   }
 
-  std::vector<Evaluation> evaluations;
+  void BeginPass(Mode mode, std::size_t start, std::size_t constraints) {
+    mode_ = mode;
+    cursor_ = start;
+    constraints_ = constraints;
+    speculating_ = false;
+    asked_.clear();
+    unknown_.clear();
+    has_last_ = false;
+  }
+
+  const Evaluation& At(const std::vector<double>& z, const std::string& phase) {
+    if (has_last_ && last_.z == z) return last_;  // the objective and the constraints of one design
+    asked_.push_back(z);
+    const auto flown = flown_.find(z);
+    if (!speculating_ && flown != flown_.end()) {
+      if (cursor_ < evaluations.size()) {
+        if (evaluations[cursor_].z != z) {
+          throw std::logic_error(fmt::format("optimize: NLopt asked for another design at evaluation "
+                                             "{} on replay (not deterministic)", cursor_));
+        }
+        last_ = evaluations[cursor_];
+      } else {
+        Evaluation e = flown->second;
+        e.index = static_cast<int>(cursor_);
+        e.phase = phase;
+        for (const Evaluation& p : evaluations) {
+          if (p.z == z) {  // asked again: the same campaign, the same result, nothing flown
+            e.wall = e.fly_wall = 0;
+            e.from_journal = false;
+            break;
+          }
+        }
+        evaluations.push_back(e);
+        print_(evaluations.back());
+        last_ = e;
+      }
+      ++cursor_;
+      has_last_ = true;
+      return last_;
+    }
+    if (flown != flown_.end()) {  // known, but where it is asked depends on placeholders
+      last_ = flown->second;
+      has_last_ = true;
+      return last_;
+    }
+    speculating_ = true;
+    auto it = std::find(unknown_.begin(), unknown_.end(), z);
+    if (it == unknown_.end()) {
+      if (unknown_.size() >= max_batch_) {
+        asked_.pop_back();  // the batch is full: this design is not part of it
+        throw nlopt::forced_stop();
+      }
+      unknown_.push_back(z);
+      it = unknown_.end() - 1;
+    }
+    const double k = static_cast<double>(it - unknown_.begin());
+    const double v = (mode_ == Mode::kHigh ? 1 : -1) * 1e20 * (1 + 1e-3 * k);
+    last_ = Evaluation{};
+    last_.z = z;
+    last_.f = v;
+    last_.constraints.resize(constraints_);
+    for (ConstraintValue& c : last_.constraints) c.g = v;
+    has_last_ = true;
+    return last_;
+  }
+
+  bool speculating() const { return speculating_; }
+  const std::vector<std::vector<double>>& asked() const { return asked_; }
+  bool Flown(const std::vector<double>& z) const { return flown_.count(z) > 0; }
+
+  // Flies `batch` (designs not flown yet) together and journals them in order.
+  void Fly(const std::vector<std::vector<double>>& batch) {
+    std::vector<Point> points;
+    for (const auto& z : batch) points.push_back({flights_++, z});
+    std::vector<Evaluation> done = fly_(points);
+    if (!done.empty()) fly_wall += done.front().fly_wall;  // the batch's, shared
+    if (interrupted) throw Interrupted{};
+    for (Evaluation& e : done) {
+      ws_.journal().Append(EvaluationJson(e));
+      flown_.emplace(e.z, std::move(e));
+    }
+    ws_.journal().Sync();
+  }
+
+  // Flown designs that no evaluation of the sequence asked for (speculation in vain).
+  int Unused() const {
+    int unused = 0;
+    for (const auto& [z, e] : flown_) {
+      bool used = false;
+      for (const Evaluation& p : evaluations) used = used || p.z == z;
+      unused += used ? 0 : 1;
+    }
+    return unused;
+  }
+
+  std::vector<Evaluation> evaluations;  // the sequence NLopt asked for, in order
   bool interrupted = false;
+  double fly_wall = 0;                  // s: supervising the batches flown this session
 
  private:
   Workspace& ws_;
-  Fly fly_;
+  FlyBatch fly_;
   std::function<void(const Evaluation&)> print_;
+  std::size_t max_batch_;
+  std::map<std::vector<double>, Evaluation> flown_;
+  int flights_ = 0;
+  Mode mode_ = Mode::kHigh;
+  std::size_t cursor_ = 0, constraints_ = 0;
+  bool speculating_ = false;
+  std::vector<std::vector<double>> asked_, unknown_;
+  Evaluation last_;
+  bool has_last_ = false;
 };
 
 struct Context {
@@ -217,6 +324,8 @@ double ObjectiveCallback(const std::vector<double>& z, std::vector<double>&, voi
   auto* c = static_cast<Context*>(data);
   try {
     return c->evaluator->At(z, c->phase).f;
+  } catch (const nlopt::forced_stop&) {
+    throw;
   } catch (...) {
     c->error = std::current_exception();
     throw nlopt::forced_stop();
@@ -228,19 +337,21 @@ void ConstraintCallback(unsigned m, double* result, unsigned n, const double* z,
   try {
     const Evaluation& e = c->evaluator->At(std::vector<double>(z, z + n), c->phase);
     for (unsigned i = 0; i < m; ++i) result[i] = e.constraints[i].g;
+  } catch (const nlopt::forced_stop&) {
+    throw;
   } catch (...) {
     c->error = std::current_exception();
     throw nlopt::forced_stop();
   }
 }
 
-// Runs `algorithm` from z0 inside [0, 1]^n; returns NLopt's result name. Rethrows what an
-// evaluation threw (Interrupted included).
-std::string Minimise(Evaluator& ev, const std::string& phase, const AlgorithmSpec& a, int budget,
-                     std::vector<double> z0, std::size_t constraints) {
+// One pass of `algorithm` from z0 inside [0, 1]^n (Evaluator::BeginPass set up); returns NLopt's
+// result name. Rethrows what an evaluation threw.
+std::string Pass(Evaluator& ev, const std::string& phase, const AlgorithmSpec& a, int budget,
+                 const std::vector<double>& z0, std::size_t constraints) {
   const unsigned n = static_cast<unsigned>(z0.size());
   nlopt::opt opt(AlgorithmOf(a.name), n);
-  nlopt::srand(a.seed);
+  nlopt::srand(a.seed);  // every pass the same stream: the same designs
   opt.set_lower_bounds(std::vector<double>(n, 0.0));
   opt.set_upper_bounds(std::vector<double>(n, 1.0));
   Context ctx{&ev, phase, nullptr};
@@ -254,8 +365,9 @@ std::string Minimise(Evaluator& ev, const std::string& phase, const AlgorithmSpe
   if (a.ftol_abs > 0) opt.set_ftol_abs(a.ftol_abs);
   if (!IsGlobal(a.name)) opt.set_initial_step(std::vector<double>(n, a.initial_step));
   double f = 0;
+  std::vector<double> z = z0;
   try {
-    return ResultName(opt.optimize(z0, f));
+    return ResultName(opt.optimize(z, f));
   } catch (const nlopt::forced_stop&) {
     if (ctx.error) std::rethrow_exception(ctx.error);
     return "forced_stop";
@@ -265,6 +377,36 @@ std::string Minimise(Evaluator& ev, const std::string& phase, const AlgorithmSpe
   } catch (const std::exception& e) {
     if (ctx.error) std::rethrow_exception(ctx.error);
     return fmt::format("failure: {}", e.what());
+  }
+}
+
+// Runs `algorithm` from z0 to its end, flying the designs it asks for in batches (Evaluator);
+// returns NLopt's result name. Rethrows what an evaluation threw (Interrupted included).
+std::string Minimise(Evaluator& ev, const std::string& phase, const AlgorithmSpec& a, int budget,
+                     const std::vector<double>& z0, std::size_t constraints) {
+  const std::size_t start = ev.evaluations.size();
+  for (;;) {
+    ev.BeginPass(Evaluator::Mode::kHigh, start, constraints);
+    const std::string result = Pass(ev, phase, a, budget, z0, constraints);
+    if (!ev.speculating()) return result;  // every design answered with its real value
+    const std::vector<std::vector<double>> high = ev.asked();
+    ev.BeginPass(Evaluator::Mode::kLow, start, constraints);
+    (void)Pass(ev, phase, a, budget, z0, constraints);
+    const std::vector<std::vector<double>>& low = ev.asked();
+    std::vector<std::vector<double>> batch;
+    for (std::size_t i = 0; i < high.size() && i < low.size() && high[i] == low[i]; ++i) {
+      if (!ev.Flown(high[i]) && std::find(batch.begin(), batch.end(), high[i]) == batch.end())
+        batch.push_back(high[i]);
+    }
+    if (batch.empty()) {  // cannot be (the first unknown design precedes any difference): be safe
+      for (const auto& z : high) {
+        if (!ev.Flown(z)) {
+          batch.push_back(z);
+          break;
+        }
+      }
+    }
+    ev.Fly(batch);
   }
 }
 
@@ -287,6 +429,13 @@ int Best(const std::vector<Evaluation>& evaluations) {
     }
   }
   return best;
+}
+
+// "  (2.1 s)", or "  (2.1 s, batch of 5)" for an evaluation flown with others; nothing flown: "".
+std::string Walls(const Evaluation& e) {
+  if (e.wall == 0) return "  (asked again)";
+  return e.batch_size > 1 ? fmt::format("  ({:.1f} s, batch of {})", e.wall, e.batch_size)
+                          : fmt::format("  ({:.1f} s)", e.wall);
 }
 
 std::string EvalDir(int index) { return fmt::format("evals/{:06d}", index); }
@@ -345,30 +494,47 @@ OptimizeResult RunOptimize(const Problem& problem, const SearchOptions& options)
     return edit;
   };
   Evaluator* current = nullptr;
-  auto fly = [&](int index, const std::vector<double>& z) {
-    Evaluation e;
-    e.z = z;
-    e.x = x_of(z);
-    e.dir = EvalDir(index);
-    const campaigns::LoadedCampaign c = DeriveCampaign(problem.campaign, edit_for(e.x));
-    const Flown flown = FlyCampaign(c, options.out / e.dir, options.execution, false);
-    e.wall = flown.wall;
-    e.fly_wall = flown.fly_wall;
-    if (flown.totals.interrupted) {
-      current->interrupted = true;
-      return e;
+  auto fly = [&](const std::vector<Point>& points) {
+    std::vector<Evaluation> out;
+    std::vector<campaigns::LoadedCampaign> campaigns;
+    campaigns.reserve(points.size());
+    std::vector<Flight> flights;
+    for (const Point& p : points) {
+      Evaluation e;
+      e.index = p.flight;
+      e.phase = "optimize";
+      e.z = p.z;
+      e.x = x_of(p.z);
+      e.dir = EvalDir(p.flight);
+      e.batch = points.front().flight;
+      e.batch_size = static_cast<int>(points.size());
+      campaigns.push_back(DeriveCampaign(problem.campaign, edit_for(e.x)));
+      out.push_back(std::move(e));
     }
-    const StatisticValue v = EvaluateStatistic(flown.reduced, s.objective, 0);
-    e.objective = v.value;
-    e.n = v.n;
-    e.n_without_value = v.n_without_value;
-    e.f = std::isfinite(v.value) ? (s.objective.maximize ? -v.value : v.value) : kPenalty;
-    e.constraints = EvaluateConstraints(flown.reduced, s.constraints, 0);
-    for (const ConstraintValue& cv : e.constraints) e.feasible = e.feasible && cv.g <= 0;
-    e.runs = flown.reduced.planned;
-    e.done = flown.reduced.done;
-    e.failed = flown.reduced.failed;
-    return e;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      flights.push_back({&campaigns[i], options.out / out[i].dir, false});
+    const std::vector<Flown> flown = FlyCampaigns(flights, options.execution);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      Evaluation& e = out[i];
+      const Flown& f = flown[i];
+      e.wall = f.wall;
+      e.fly_wall = f.fly_wall;
+      if (f.totals.interrupted) {
+        current->interrupted = true;
+        return out;
+      }
+      const StatisticValue v = EvaluateStatistic(f.reduced, s.objective, 0);
+      e.objective = v.value;
+      e.n = v.n;
+      e.n_without_value = v.n_without_value;
+      e.f = std::isfinite(v.value) ? (s.objective.maximize ? -v.value : v.value) : kPenalty;
+      e.constraints = EvaluateConstraints(f.reduced, s.constraints, 0);
+      for (const ConstraintValue& cv : e.constraints) e.feasible = e.feasible && cv.g <= 0;
+      e.runs = f.reduced.planned;
+      e.done = f.reduced.done;
+      e.failed = f.reduced.failed;
+    }
+    return out;
   };
   auto print = [&](const Evaluation& e) {
     if (options.quiet) return;
@@ -379,10 +545,10 @@ OptimizeResult RunOptimize(const Problem& problem, const SearchOptions& options)
     fmt::print("eval {:3d}  {}  {} {} of {} = {:.6g} {}{}{}\n", e.index, design,
                ToString(s.objective.statistic), s.objective.metric, e.n, e.objective,
                s.objective.unit, e.constraints.empty() ? "" : (e.feasible ? "  feasible" : "  infeasible"),
-               e.from_journal ? "  (journal)" : fmt::format("  ({:.1f} s)", e.wall));
+               e.from_journal ? "  (journal)" : Walls(e));
     std::fflush(stdout);
   };
-  Evaluator ev(ws, fly, print);
+  Evaluator ev(ws, fly, print, s.batch);
   current = &ev;
   std::vector<double> z0(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -394,7 +560,8 @@ OptimizeResult RunOptimize(const Problem& problem, const SearchOptions& options)
     result.interrupted = true;
   }
   result.evaluations = ev.evaluations;
-  for (const Evaluation& e : result.evaluations) result.fly_wall += e.fly_wall;
+  result.fly_wall += ev.fly_wall;
+  result.speculated_unused = ev.Unused();
   if (result.interrupted || result.evaluations.empty()) {
     result.wall = campaigns::MonotonicSeconds() - t0;
     result.exit_code = result.interrupted ? 130 : 3;
@@ -513,9 +680,11 @@ WorstCaseResult RunWorstCase(const Problem& problem, const SearchOptions& option
     if (options.quiet) return;
     std::string inputs;
     for (std::size_t i = 0; i < d; ++i)
-      inputs += fmt::format("{}{} = {:.6g}", i ? ", " : "", w.inputs[i].name, e.x[i]);
-    fmt::print("{:9s} {:3d}  {}  {} = {:.6g} {}{}\n", e.phase, e.index, inputs, w.metric, e.objective,
-               w.unit, e.from_journal ? "  (journal)" : fmt::format("  ({:.1f} s)", e.wall));
+      inputs += fmt::format("{}{} = {}", i ? ", " : "", w.inputs[i].name,
+                            reduce::FormatWithUnit(e.x[i], w.inputs[i].shown));
+    fmt::print("{:9s} {:3d}  {}  {} = {}{}\n", e.phase, e.index, inputs, w.metric,
+               std::isfinite(e.objective) ? reduce::FormatWithUnit(e.objective, w.shown) : "no value",
+               e.from_journal ? "  (journal)" : Walls(e));
     std::fflush(stdout);
   };
 
@@ -576,34 +745,50 @@ WorstCaseResult RunWorstCase(const Problem& problem, const SearchOptions& option
   const std::size_t n_screen = result.evaluations.size();
 
   // 2. Optional global search, 3. local search from the worst point so far: one run each.
-  ExecutionOptions single = options.execution;
-  single.workers = 1;
   Evaluator* current = nullptr;
-  auto fly = [&](int index, const std::vector<double>& z) {
-    Evaluation e;
-    e.z = z;
-    e.x = x_of(z);
-    e.dir = EvalDir(index);
-    CampaignEdit edit = base_edit();
-    for (std::size_t i = 0; i < d; ++i) edit.values.emplace_back(w.inputs[i].pointer, e.x[i]);
-    const Flown flown = FlyCampaign(DeriveCampaign(base, edit), options.out / e.dir, single, false);
-    e.wall = flown.wall;
-    e.fly_wall = flown.fly_wall;
-    if (flown.totals.interrupted) {
-      current->interrupted = true;
-      return e;
+  auto fly = [&](const std::vector<Point>& points) {
+    std::vector<Evaluation> out;
+    std::vector<campaigns::LoadedCampaign> campaigns;
+    campaigns.reserve(points.size());
+    std::vector<Flight> flights;
+    for (const Point& p : points) {
+      Evaluation e;
+      e.index = p.flight;
+      e.phase = "search";
+      e.z = p.z;
+      e.x = x_of(p.z);
+      e.dir = EvalDir(p.flight);
+      e.batch = points.front().flight;
+      e.batch_size = static_cast<int>(points.size());
+      CampaignEdit edit = base_edit();
+      for (std::size_t i = 0; i < d; ++i) edit.values.emplace_back(w.inputs[i].pointer, e.x[i]);
+      campaigns.push_back(DeriveCampaign(base, edit));
+      out.push_back(std::move(e));
     }
-    const std::vector<double> values = MetricValues(flown.reduced, w.metric, 0);
-    e.objective = values.empty() ? NAN : values.front();
-    e.n = std::isfinite(e.objective) ? 1 : 0;
-    e.n_without_value = 1 - e.n;
-    e.f = f_of(e.objective);
-    e.runs = 1;
-    e.done = flown.reduced.done;
-    e.failed = flown.reduced.failed;
-    return e;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      flights.push_back({&campaigns[i], options.out / out[i].dir, false});
+    const std::vector<Flown> flown = FlyCampaigns(flights, options.execution);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      Evaluation& e = out[i];
+      const Flown& f = flown[i];
+      e.wall = f.wall;
+      e.fly_wall = f.fly_wall;
+      if (f.totals.interrupted) {
+        current->interrupted = true;
+        return out;
+      }
+      const std::vector<double> values = MetricValues(f.reduced, w.metric, 0);
+      e.objective = values.empty() ? NAN : values.front();
+      e.n = std::isfinite(e.objective) ? 1 : 0;
+      e.n_without_value = 1 - e.n;
+      e.f = f_of(e.objective);
+      e.runs = 1;
+      e.done = f.reduced.done;
+      e.failed = f.reduced.failed;
+    }
+    return out;
   };
-  Evaluator ev(ws, fly, print);
+  Evaluator ev(ws, fly, print, w.batch);
   current = &ev;
   try {
     std::vector<double> z0 = result.evaluations[static_cast<std::size_t>(Best(result.evaluations))].z;
@@ -619,10 +804,9 @@ WorstCaseResult RunWorstCase(const Problem& problem, const SearchOptions& option
   } catch (const Interrupted&) {
     result.interrupted = true;
   }
-  for (const Evaluation& e : ev.evaluations) {
-    result.evaluations.push_back(e);
-    result.fly_wall += e.fly_wall;
-  }
+  for (const Evaluation& e : ev.evaluations) result.evaluations.push_back(e);
+  result.fly_wall += ev.fly_wall;
+  result.speculated_unused = ev.Unused();
   if (result.interrupted) {
     result.exit_code = 130;
     result.wall = campaigns::MonotonicSeconds() - t0;
@@ -639,7 +823,7 @@ WorstCaseResult RunWorstCase(const Problem& problem, const SearchOptions& option
   edit.timeseries = "all";
   edit.signals = std::vector<std::string>{"*"};
   result.replay_dir = "worst";
-  const Flown flown = FlyCampaign(DeriveCampaign(base, edit), options.out / result.replay_dir, single, true);
+  const Flown flown = FlyCampaign(DeriveCampaign(base, edit), options.out / result.replay_dir, options.execution, true);
   result.fly_wall += flown.fly_wall;
   if (flown.totals.interrupted) {
     result.interrupted = true;

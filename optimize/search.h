@@ -22,9 +22,12 @@
 // that answers a different design at some index (another build of NLopt, an edited directory) is
 // refused.
 //
-// Parallelism: NLopt calls the objective one design at a time, so evaluations are sequential and
-// the parallelism is inside each one: its N runs go to the supervisor's W workers (pool, Slurm,
-// MPI). The worst-case screening grid is one campaign, all its points in parallel.
+// Parallelism: the N runs of an evaluation go to the supervisor's W workers (pool, Slurm, MPI);
+// NLopt calls the objective one design at a time, but designs whose choice does not depend on
+// the values still unknown (a DIRECT iteration, an ISRES generation, CRS2's initial population,
+// BOBYQA's initial points) are found by replaying the deterministic algorithm with two probes and
+// flown together through one pool (search.cc, Evaluator; docs/optimize.md "Parallelism"), with
+// the same result bit for bit as one at a time. The worst-case screening grid is one campaign.
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -49,6 +52,8 @@ struct Evaluation {
   double wall = 0, fly_wall = 0;      // s (0 when answered from the journal this session)
   bool from_journal = false;
   std::string dir;                    // relative to OUT
+  int batch = 0;                      // flight number of the first evaluation flown with it
+  int batch_size = 1;                 // evaluations flown together (one pool, no barrier between)
 };
 
 struct Bound {                        // a confidence interval (NaN ends: none)
@@ -72,6 +77,7 @@ struct OptimizeResult {
   std::vector<Evaluation> evaluations;
   int best = -1;                      // index into evaluations: best feasible (else least violating)
   std::string nlopt_result;           // NLopt's return code name, or the exception's
+  int speculated_unused = 0;          // designs flown in a batch that the sequence did not ask for
   Verification verification;
   double wall = 0, fly_wall = 0;      // s, this session
   bool interrupted = false;
@@ -92,6 +98,7 @@ struct WorstCaseResult {
   std::string replay_dir, replay_outcome;
   reduce::Track track;                // the replay's trajectory (downsampled)
   std::string nlopt_result;
+  int speculated_unused = 0;          // as OptimizeResult's
   double wall = 0, fly_wall = 0;
   bool interrupted = false;
   int exit_code = 0;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <variant>
 
@@ -18,6 +19,7 @@
 #include "core/scenario/summary_units.h"
 #include "dispersions/plan.h"
 #include "reduce/analysis_check.h"
+#include "reduce/display.h"
 
 namespace rotorsweep::optimize {
 namespace {
@@ -86,6 +88,9 @@ Schema BuildOptimizeSchema() {
                                     : Array(Json("A requirement"), "Constraints")
                                           .Default(json::array())},
        {"algorithm", AlgorithmFields("The optimiser", "cobyla", 40)},
+       {"batch", Integer("Designs flown at once at most, through one pool, when the algorithm "
+                         "chooses them without each other's values (docs/optimize.md, "
+                         "Parallelism); 1: one at a time").Default(64).Min(1).Max(1024)},
        {"verification",
         Object("The independent campaign flown at the optimum",
                {{"runs", Integer("Runs (fresh draws)").Default(200).Min(2)},
@@ -116,7 +121,10 @@ Schema BuildWorstCaseSchema() {
                                         {"none", "direct", "direct_l", "isres", "crs2"})
                                        .Default("none")},
                           {"max_evaluations", Integer("Its budget").Default(30).Min(1)}})},
-       {"local", AlgorithmFields("The local search from the worst point found", "bobyqa", 30)}});
+       {"local", AlgorithmFields("The local search from the worst point found", "bobyqa", 30)},
+       {"batch", Integer("Designs flown at once at most, through one pool, when the algorithm "
+                         "chooses them without each other's values (docs/optimize.md, "
+                         "Parallelism); 1: one at a time").Default(64).Min(1).Max(1024)}});
 }
 
 std::string JoinNames(const std::vector<std::string>& names) {
@@ -379,6 +387,7 @@ OptimizeSpec ReadOptimize(const json& section, const campaigns::LoadedCampaign& 
                                   spec.constraints.size())});
   }
   spec.verification_runs = section.at("verification").at("runs").get<std::int64_t>();
+  spec.batch = section.at("batch").get<int>();
   spec.verification_seed = section["verification"].contains("seed")
                                ? section["verification"]["seed"].get<std::uint64_t>()
                                : loaded.spec.plan.sampling.seed + 1000003;
@@ -420,6 +429,7 @@ WorstCaseSpec ReadWorstCase(const json& section, const campaigns::LoadedCampaign
                                   loaded.plan.cells == 1 ? "" : "s", loaded.plan.cells - 1, spec.cell)});
   }
   spec.screening_levels = section.at("screening_levels").get<int>();
+  spec.batch = section.at("batch").get<int>();
   const std::string global = section.at("global").at("name").get<std::string>();
   spec.global_algorithm = global == "none" ? "" : global;
   spec.global_evaluations = section["global"].at("max_evaluations").get<int>();
@@ -472,18 +482,26 @@ WorstCaseSpec ReadWorstCase(const json& section, const campaigns::LoadedCampaign
   };
   const dispersions::RunPlan support = extremes(1e-12);
   const dispersions::RunPlan region = extremes(0.5 * (1 - spec.probability_region));
+  const std::map<std::string, std::string> user_units = reduce::UserUnitsByPointer(loaded.campaign);
+  auto shown = [&](const dispersions::PlanInput& in) {
+    const auto u = user_units.find(in.pointer);
+    return reduce::ChooseDisplayUnit(in.unit, u == user_units.end() ? "" : u->second);
+  };
+  spec.shown = reduce::ChooseDisplayUnit(spec.unit, "");
   for (std::size_t j = 0; j < support.inputs.size(); ++j) {
     const dispersions::PlanInput& in = support.inputs[j];
     const auto it = scalar_of.find(in.pointer);
     const bool searchable = it != scalar_of.end() && !DiscreteDistribution(it->second);
     if (!searchable || (!wanted.empty() && !wanted.count(in.pointer))) {
       spec.held.emplace_back(in.pointer, support.rows.front().values[j]);
+      spec.held_shown.push_back(shown(in));
       continue;
     }
     WorstCaseInput w;
     w.pointer = in.pointer;
     w.name = in.name;
     w.unit = in.unit;
+    w.shown = shown(in);
     w.bounded = BoundedDistribution(it->second);
     const dispersions::RunPlan& plan = w.bounded ? support : region;
     w.lower = w.upper = plan.rows.front().values[j];
@@ -493,7 +511,10 @@ WorstCaseSpec ReadWorstCase(const json& section, const campaigns::LoadedCampaign
       w.upper = std::max(w.upper, row.values[j]);
     }
     if (w.upper > w.lower) spec.inputs.push_back(w);
-    else spec.held.emplace_back(in.pointer, w.nominal);
+    else {
+      spec.held.emplace_back(in.pointer, w.nominal);
+      spec.held_shown.push_back(w.shown);
+    }
   }
   if (spec.inputs.size() > 10) {
     errors.push_back({origin("/worst_case"), "/worst_case/inputs",

@@ -31,6 +31,7 @@
 
 #include "campaigns/campaign_schema.h"
 #include "core/config/units.h"
+#include "reduce/display.h"
 
 namespace rotorsweep::optimize {
 
@@ -80,6 +81,7 @@ struct OptimizeSpec {
   AlgorithmSpec algorithm;
   std::int64_t verification_runs = 0;
   std::uint64_t verification_seed = 0;
+  int batch = 0;                // designs flown at once at most (1: one at a time)
   nlohmann::json section;       // the normalized /optimize (part of the problem's identity)
 };
 
@@ -89,6 +91,10 @@ struct WorstCaseInput {
   double lower = 0, upper = 0;      // SI search interval
   double nominal = 0;               // the distribution's median
   bool bounded = false;             // the distribution's support (else the probability region)
+  // How people read it: the unit the campaign wrote for this input's dispersion ("deg", "km/h"),
+  // else degrees for an angle, else SI (reduce::ChooseDisplayUnit, as reduce's report and
+  // summary.csv show inputs).
+  reduce::DisplayUnit shown;
 };
 
 struct WorstCaseSpec {
@@ -101,9 +107,12 @@ struct WorstCaseSpec {
   std::string global_algorithm;     // "" or direct, direct_l, isres, crs2 (after the screening)
   int global_evaluations = 0;
   AlgorithmSpec local;              // polish from the best point found
+  int batch = 0;                    // designs flown at once at most (1: one at a time)
   std::vector<WorstCaseInput> inputs;
   std::vector<std::pair<std::string, double>> held;  // dispersed inputs held at their median
                                                      // (discrete, vector, not listed): pointer, SI
+  std::vector<reduce::DisplayUnit> held_shown;       // how people read each held value
+  reduce::DisplayUnit shown;                         // how people read the metric (rad -> deg)
   nlohmann::json section;
 };
 

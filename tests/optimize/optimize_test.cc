@@ -13,11 +13,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -211,6 +213,62 @@ TEST_CASE("optimize killed with SIGKILL resumes from its journal to the same opt
   CHECK(a.at("verification").at("objective") == b.at("verification").at("objective"));
 }
 
+// The worker processes ("host:pid") that flew the runs of a campaign directory.
+static std::set<std::string> Workers(const fs::path& dir) {
+  std::set<std::string> out;
+  std::ifstream in(dir / "journal.jsonl");
+  std::string line;
+  while (std::getline(in, line)) {
+    const json j = json::parse(line, nullptr, false);
+    if (j.is_object() && j.value("event", "") == "started") out.insert(j.at("worker").get<std::string>());
+  }
+  return out;
+}
+
+TEST_CASE("designs DIRECT chooses without each other's values fly in batches through one pool, "
+          "with the result of one at a time bit for bit", "[optimize]") {
+  const fs::path dir = TestDir("batched");
+  const std::string common = " -w 2 --set /optimize/algorithm/name=direct --set /optimize/algorithm/max_evaluations=7"
+                             " --set /optimize/verification/runs=2 --set /sampling/runs=2";
+  const Result a = Run("optimize '" + kSynthetic + "' --out '" + (dir / "batched").string() + "'" + common, dir);
+  INFO(a.out << a.err);
+  REQUIRE(a.code == 0);
+  const Result b = Run("optimize '" + kSynthetic + "' --out '" + (dir / "one").string() + "'" + common +
+                           " --set /optimize/batch=1", dir);
+  INFO(b.out << b.err);
+  REQUIRE(b.code == 0);
+  const json ra = ReadJson(dir / "batched" / "result.json"), rb = ReadJson(dir / "one" / "result.json");
+  // The same designs in the same order, the same objectives and optimum, bit for bit.
+  REQUIRE(ra.at("evaluations").size() == rb.at("evaluations").size());
+  REQUIRE(ra["evaluations"].size() == 7);
+  for (std::size_t i = 0; i < ra["evaluations"].size(); ++i) {
+    CHECK(ra["evaluations"][i].at("x") == rb["evaluations"][i].at("x"));
+    CHECK(ra["evaluations"][i].at("objective") == rb["evaluations"][i].at("objective"));
+  }
+  CHECK(ra.at("optimum") == rb.at("optimum"));
+  CHECK(ra.at("verification").at("objective") == rb.at("verification").at("objective"));
+  // Batched: DIRECT's trisections flew together, and no design was speculated in vain.
+  std::map<int, std::vector<std::string>> batches;
+  for (const json& e : ra["evaluations"]) batches[e.at("batch").get<int>()].push_back(e.at("dir").get<std::string>());
+  std::size_t largest = 0;
+  for (const auto& [first, dirs] : batches) largest = std::max(largest, dirs.size());
+  CHECK(largest >= 2);
+  CHECK(batches.size() < ra["evaluations"].size());
+  CHECK(ra.at("speculated_unused") == 0);
+  for (const json& e : rb["evaluations"]) CHECK(e.at("batch_size") == 1);
+  // One pool per batch: the runs of all its evaluations were flown by the same two worker
+  // processes (one at a time, each evaluation forks its own).
+  for (const auto& [first, dirs] : batches) {
+    if (dirs.size() < 2) continue;
+    std::set<std::string> workers;
+    for (const std::string& d : dirs) {
+      const std::set<std::string> w = Workers(dir / "batched" / d);
+      workers.insert(w.begin(), w.end());
+    }
+    CHECK(workers.size() <= 2);
+  }
+}
+
 TEST_CASE("optimize and worst-case refuse bad input with exit 2, the pointer and nothing written",
           "[optimize]") {
   const fs::path dir = TestDir("bad");
@@ -256,9 +314,15 @@ TEST_CASE("worst-case finds the largest landing distance inside the dispersions 
           "[optimize]") {
   const fs::path dir = TestDir("worst");
   const fs::path out = dir / "wc";
+  // The mass dispersed in grams (normal, 1500 g ± 30 g: the synthetic campaign's 2 % of 1.5 kg), so
+  // the worst case's inputs must come back in grams.
   const Result r = Run("worst-case '" + kSynthetic + "' --out '" + out.string() +
                            "' -w 2 --set '/worst_case={\"metric\":\"landing_distance\",\"sense\":\"maximize\","
-                           "\"screening_levels\":3,\"local\":{\"max_evaluations\":6}}'",
+                           "\"screening_levels\":3,\"local\":{\"max_evaluations\":6}}'"
+                           " --set '/dispersions=[{\"pointer\":\"/vehicle/fuselage/mass\",\"distribution\":"
+                           "\"normal\",\"mean\":\"1500 g\",\"stddev\":\"30 g\"},{\"pointer\":"
+                           "\"/navigation/velocity_random_walk\",\"distribution\":\"uniform\",\"min\":0.001,"
+                           "\"max\":0.003}]'",
                        dir);
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
@@ -280,6 +344,20 @@ TEST_CASE("worst-case finds the largest landing distance inside the dispersions 
   CHECK(mass.at("lower").get<double>() == Approx(1.5 * (1 - 3 * 0.02)).epsilon(1e-3));
   CHECK(mass.at("upper").get<double>() == Approx(1.5 * (1 + 3 * 0.02)).epsilon(1e-3));
   CHECK(mass.at("interval") == "probability_region");
+  // Shown in the unit the campaign wrote (g), SI kept beside it; printed in grams too.
+  CHECK(mass.at("unit") == "kg");
+  CHECK(mass.at("shown").at("unit") == "g");
+  CHECK(mass["shown"].at("value").get<double>() == Approx(1000 * mass.at("value").get<double>()));
+  CHECK(mass["shown"].at("lower").get<double>() == Approx(1000 * mass.at("lower").get<double>()));
+  CHECK(r.out.find("/vehicle/fuselage/mass = 1") != std::string::npos);
+  CHECK(r.out.find(" g  (searched 14") != std::string::npos);
+  CHECK(result.at("shown").at("unit") == "m");
+  // BOBYQA's 2n + 1 = 5 initial points do not depend on each other's values: one batch.
+  int largest = 0;
+  for (const json& e : result.at("evaluations"))
+    if (e.at("phase") == "local") largest = std::max(largest, e.at("batch_size").get<int>());
+  CHECK(largest == 5);
+  CHECK(result.at("speculated_unused") == 0);
   // The replay flies the same inputs with every signal logged: the same landing distance.
   CHECK(result.at("replay").at("value").get<double>() == Approx(worst).margin(1e-9));
   CHECK(fs::exists(out / "worst" / "runs" / "000000.h5"));
