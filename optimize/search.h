@@ -5,9 +5,10 @@
 // The optimisation directory OUT/:
 //   problem.json        what is solved: kind, hash (SHA-256 of the campaign hash and the section),
 //                       the section; a directory that holds another problem is refused
-//   journal.jsonl       one line per finished evaluation: index, the scaled design z, the design x
-//                       (SI), the minimised value f, the constraint values g, the statistics
-//   evals/NNNNNN/       evaluation NNNNNN: an ordinary campaign directory
+//   journal.jsonl       one line per flown design: index (its flight number), the scaled design
+//                       z, the design x (SI), the minimised value f, the constraint values g, the
+//                       statistics, its batch
+//   evals/NNNNNN/       flight NNNNNN: an ordinary campaign directory
 //   screening/          worst-case: the parallel screening grid (one run per grid point)
 //   verification/       optimize: the independent campaign at the optimum (fresh draws, more runs)
 //   worst/              worst-case: the worst case flown again with every signal logged
@@ -15,12 +16,12 @@
 //   .lock               flock'ed while a process works here
 //
 // Resume (run the same command again, e.g. after kill -9): NLopt's algorithms are deterministic
-// (the stochastic ones seeded), so the optimiser asks for the same designs in the same order; an
-// evaluation the journal holds for that index and design (bitwise) is answered from the journal,
-// never flown again; an evaluation killed while flying continues its campaign directory (finished
-// runs kept). So a resumed optimisation gives the same result as an uninterrupted one. A journal
-// that answers a different design at some index (another build of NLopt, an edited directory) is
-// refused.
+// (the stochastic ones seeded), so the optimiser asks for the same designs in the same order; a
+// design the journal holds (its scaled design, bitwise) is answered from the journal, never flown
+// again; a batch killed while flying is asked for again, the same designs under the same flight
+// numbers, and continues its campaign directories (finished runs kept). So a resumed
+// optimisation gives the same result as an uninterrupted one. Flight numbers continue after the
+// journal's, so a journal of another build of NLopt (other designs) costs flights, never a clash.
 //
 // Parallelism: the N runs of an evaluation go to the supervisor's W workers (pool, Slurm, MPI);
 // NLopt calls the objective one design at a time, but designs whose choice does not depend on
@@ -40,7 +41,7 @@
 namespace rotorsweep::optimize {
 
 struct Evaluation {
-  int index = 0;
+  int index = 0;                      // in a result: the order asked; journaled: the flight number
   std::string phase;                  // optimize | global | local | screening
   std::vector<double> z, x;           // scaled [0, 1] and SI
   double f = NAN;                     // minimised by NLopt (objective or -objective)
