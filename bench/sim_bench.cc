@@ -10,8 +10,11 @@
 //   6. the integrators on the whole Flight-59 flight, azimuth-averaged: CPU, steps, evaluations
 //      and the landing against rk4;
 //   7. the sensors (core/sensors/): the Flight-59 flight with every sensor fitted at its default
-//      rate against the same flight without, and StepSensors alone per controller tick.
-// Usage: sim_bench [section...]   sections: rtf blades azimuth memory alloc integrators sensors
+//      rate against the same flight without, and StepSensors alone per controller tick;
+//   8. the EKF (/navigation/model = "ekf", core/gnc/ekf.h): the blade-resolved Flight-59 flight
+//      flown on the filter against today's template (knowledge-error model, no sensors) and
+//      against the sensors only observed, and the filter's functions alone per tick.
+// Usage: sim_bench [section...]   sections: rtf blades azimuth memory alloc integrators sensors ekf
 //        (default: all)
 #include <spawn.h>
 #include <sys/resource.h>
@@ -31,6 +34,7 @@
 
 #include "bench/bench_clock.h"
 #include "core/environment/terrain.h"
+#include "core/gnc/ekf.h"
 #include "core/scenario/build.h"
 #include "core/sensors/sensor_suite.h"
 #include "core/sim/simulator.h"
@@ -314,6 +318,78 @@ void Sensors() {
   }
 }
 
+// Section 8: what the EKF costs. The blade-resolved Flight-59 template as it is, with the four
+// sensors observed, and flown on the EKF (which fits them), best of 3 each; then the filter alone:
+// one propagation per 500 Hz tick, a range update every 10 ticks, a camera update every 17.
+void Ekf() {
+  const std::vector<std::string> sensors_on = {"/sensors/imu/enabled=true", "/sensors/rangefinder/enabled=true",
+                                               "/sensors/inclinometer/enabled=true",
+                                               "/sensors/camera/enabled=true"};
+  std::printf("\n8a. The EKF in the Flight-59 flight (blade-resolved, 500 Hz), thread CPU time of Run, best of 3\n");
+  std::printf("%-40s %9s %7s %9s %9s %8s %5s\n", "navigation", "cpu[s]", "ratio", "us/tick", "outcome",
+              "td_err[m]", "load");
+  struct Case {
+    const char* name;
+    std::vector<std::string> sets;
+  };
+  std::vector<Case> cases = {{"knowledge_error, no sensors (template)", {}},
+                             {"knowledge_error, 4 sensors observed", sensors_on},
+                             {"ekf (fits the 4 sensors)", {"/navigation/model=ekf"}}};
+  double ref = 0;
+  for (const Case& c : cases) {
+    double best = 1e30;
+    Timed t;
+    for (int rep = 0; rep < 3; ++rep) {
+      t = Fly(c.sets);
+      best = std::min(best, t.cpu);
+    }
+    if (ref == 0) ref = best;
+    const double ticks = t.status.time * 500;
+    std::printf("%-40s %9.3f %7.3f %9.2f %9s %8.3f %5.2f\n", c.name, best, best / ref,
+                1e6 * (best - ref) / ticks, sim::OutcomeName(t.status.outcome),
+                Metric(t.summary, "nav_position_error_touchdown"), Load1());
+  }
+
+  std::printf("\n8b. The filter alone per 500 Hz tick (propagate every tick, range every 10, camera every 17), "
+              "mean of 200 000 ticks\n");
+  const scenario::LoadedScenario loaded = scenario::LoadScenario({kFlight59}, {"/navigation/model=ekf"});
+  const gnc::EkfModel& m = loaded.model.ekf;
+  gnc::EkfData d;
+  gnc::EkfInitialState init;
+  init.p_WI_W = Eigen::Vector3d(0, 0, -10);
+  init.has_leveling = true;
+  gnc::ResetEkf(m, d, 0.0, init);
+  gnc::EstimatedState est;
+  const int n = 200000;
+  double cpu[4] = {0, 0, 0, 0};
+  double checksum = 0;
+  for (int k = 1; k <= n; ++k) {
+    const double t = k / 500.0;
+    const double c0 = ThreadCpu();
+    gnc::PropagateEkf(m, d, t, Eigen::Vector3d(1e-3 * std::sin(t), 0, 0), Eigen::Vector3d(0, 0, -3.711));
+    const double c1 = ThreadCpu();
+    if (k % 10 == 0) gnc::UpdateEkfRange(m, d, 10.0 + 0.01 * std::sin(3 * t));
+    const double c2 = ThreadCpu();
+    if (k % 17 == 0) gnc::UpdateEkfCamera(m, d, Eigen::Vector2d(0.01 * std::cos(t), 0), 10.0, 60, 17 / 500.0);
+    const double c3 = ThreadCpu();
+    gnc::CalcEkfEstimate(m, d, &est);
+    const double c4 = ThreadCpu();
+    cpu[0] += c1 - c0;
+    cpu[1] += c2 - c1;
+    cpu[2] += c3 - c2;
+    cpu[3] += c4 - c3;
+    checksum += est.height_agl;
+  }
+  std::printf("%-34s %10s\n", "function", "us/tick");
+  std::printf("%-34s %10.3f\n", "PropagateEkf", 1e6 * cpu[0] / n);
+  std::printf("%-34s %10.3f   (%.3f us per update)\n", "UpdateEkfRange (1 in 10)", 1e6 * cpu[1] / n,
+              1e6 * cpu[1] / (n / 10));
+  std::printf("%-34s %10.3f   (%.3f us per update)\n", "UpdateEkfCamera (1 in 17)", 1e6 * cpu[2] / n,
+              1e6 * cpu[2] / (n / 17));
+  std::printf("%-34s %10.3f   (checksum %.6g; clock reads included)\n", "CalcEkfEstimate", 1e6 * cpu[3] / n,
+              checksum);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -328,5 +404,6 @@ int main(int argc, char** argv) {
   if (on("alloc")) Allocations();
   if (on("integrators")) Integrators();
   if (on("sensors")) Sensors();
+  if (on("ekf")) Ekf();
   return 0;
 }

@@ -13,6 +13,7 @@
 #include "core/config/schema.h"
 #include "core/environment/atmosphere.h"
 #include "core/environment/dem.h"
+#include "core/environment/gravity.h"
 #include "core/environment/terrain.h"
 #include "core/environment/wind.h"
 #include "core/multibody/dynamics.h"
@@ -288,19 +289,28 @@ sensors::ImuTriadModel TriadFrom(const json& j) {
   return t;
 }
 
-sensors::SensorSuiteModel SensorsFrom(const json& sc, double controller_rate) {
+// fit_all (the EKF's suite): every sensor is fitted whatever its enabled flag, with the defaults
+// of the schema when the scenario has no /sensors.
+sensors::SensorSuiteModel SensorsFrom(const json& sc, double controller_rate, bool fit_all) {
   sensors::SensorSuiteModel m;
-  if (!sc.contains("sensors")) return m;
+  if (!sc.contains("sensors") && !fit_all) return m;
   std::vector<config::ConfigError> errors;
-  const json& s = sc.at("sensors");
-  if (const json& j = s.at("imu"); j.at("enabled").get<bool>()) {
+  json defaults;
+  if (!sc.contains("sensors")) {
+    config::Document empty;
+    empty.value = json::object();
+    defaults = config::ValidateOrThrow(*ScenarioSchema().field("sensors"), empty);
+  }
+  const json& s = sc.contains("sensors") ? sc.at("sensors") : defaults;
+  auto fitted = [fit_all](const json& j) { return fit_all || j.at("enabled").get<bool>(); };
+  if (const json& j = s.at("imu"); fitted(j)) {
     sensors::ImuModel& imu = m.imu.emplace();
     imu.mount = MountFrom(j.at("mount"));
     imu.schedule = ScheduleFrom(j, "/sensors/imu", controller_rate, errors);
     imu.gyro = TriadFrom(j.at("gyro"));
     imu.accel = TriadFrom(j.at("accelerometer"));
   }
-  if (const json& j = s.at("rangefinder"); j.at("enabled").get<bool>()) {
+  if (const json& j = s.at("rangefinder"); fitted(j)) {
     sensors::RangefinderModel& rf = m.rangefinder.emplace();
     rf.mount = MountFrom(j.at("mount"));
     rf.schedule = ScheduleFrom(j, "/sensors/rangefinder", controller_rate, errors);
@@ -316,7 +326,7 @@ sensors::SensorSuiteModel SensorsFrom(const json& sc, double controller_rate) {
                         fmt::format("{:g} m must be > min_range {:g} m", rf.max_range, rf.min_range)});
     }
   }
-  if (const json& j = s.at("inclinometer"); j.at("enabled").get<bool>()) {
+  if (const json& j = s.at("inclinometer"); fitted(j)) {
     sensors::InclinometerModel& in = m.inclinometer.emplace();
     in.mount = MountFrom(j.at("mount"));
     in.schedule = ScheduleFrom(j, "/sensors/inclinometer", controller_rate, errors);
@@ -325,7 +335,7 @@ sensors::SensorSuiteModel SensorsFrom(const json& sc, double controller_rate) {
     in.resolution = D(j, "resolution");
     in.preflight_only = j.at("preflight_only").get<bool>();
   }
-  if (const json& j = s.at("camera"); j.at("enabled").get<bool>()) {
+  if (const json& j = s.at("camera"); fitted(j)) {
     sensors::CameraVelocimetryModel& c = m.camera.emplace();
     c.mount = MountFrom(j.at("mount"));
     c.schedule = ScheduleFrom(j, "/sensors/camera", controller_rate, errors);
@@ -349,6 +359,52 @@ sensors::SensorSuiteModel SensorsFrom(const json& sc, double controller_rate) {
   }
   if (!errors.empty()) throw config::ConfigErrors(std::move(errors));
   return m;
+}
+
+gnc::EkfMount EkfMountOf(const sensors::SensorMount& m) {
+  gnc::EkfMount e;
+  e.R_BX = m.R_BC;
+  e.p_BX_B = m.p_BC_B;
+  return e;
+}
+
+gnc::EkfImuNoise EkfNoiseOf(const sensors::ImuTriadModel& t) {
+  gnc::EkfImuNoise n;
+  n.white_noise = t.white_noise;
+  const double sigma_gm = t.GaussMarkovSigma();
+  n.bias_random_walk = std::sqrt(2.0 * sigma_gm * sigma_gm / t.bias_correlation_time);
+  n.initial_bias_sigma = std::hypot(t.turn_on_bias_sigma, sigma_gm);
+  n.initial_bias = t.turn_on_bias;
+  return n;
+}
+
+// The EKF of /navigation/model = "ekf" from the fitted sensors (SensorsFrom with fit_all): the
+// filter assumes the sensors' own noise figures (core/gnc/ekf.h).
+gnc::EkfModel EkfFrom(const sim::SimulationModel& m, const json& j) {
+  const sensors::SensorSuiteModel& s = m.sensors;
+  gnc::EkfModel e;
+  e.imu = EkfMountOf(s.imu->mount);
+  e.rangefinder = EkfMountOf(s.rangefinder->mount);
+  e.camera = EkfMountOf(s.camera->mount);
+  e.inclinometer = EkfMountOf(s.inclinometer->mount);
+  e.gyro = EkfNoiseOf(s.imu->gyro);
+  e.accel = EkfNoiseOf(s.imu->accel);
+  e.g_W = environment::CalcGravity_W(m.gravity);
+  e.ground_height = environment::CalcTerrainHeight(*m.terrain, m.initial_NE[0], m.initial_NE[1]);
+  e.gear_height = m.gear_height;
+  // A noiseless sensor is assumed to have a floor the filter can divide by.
+  e.range_noise = std::max(s.rangefinder->noise, 1e-4);
+  e.range_noise_fraction = s.rangefinder->noise_fraction;
+  e.min_boresight_cos = std::cos(D(j, "max_range_tilt"));
+  e.camera_pixel_noise = std::max(s.camera->pixel_noise, 1e-3);
+  e.camera_focal_length = s.camera->focal_length;
+  e.inclinometer_noise = std::max(s.inclinometer->noise, 1e-6);
+  e.inclinometer_resolution = s.inclinometer->resolution;
+  e.initial_position_sigma = D(j, "initial_position_sigma");
+  e.initial_velocity_sigma = D(j, "initial_velocity_sigma");
+  e.initial_heading_sigma = D(j, "initial_heading_sigma");
+  e.initial_tilt_sigma = D(j, "initial_tilt_sigma");
+  return e;
 }
 
 }  // namespace
@@ -937,7 +993,18 @@ sim::SimulationModel BuildSimulationModel(const json& sc) {
     nm.altimeter_noise = D(nav, "altimeter_noise");
     nm.vertical_speed_noise = D(nav, "vertical_speed_noise");
   }
-  m.sensors = SensorsFrom(sc, rate);
+  const bool ekf = nav.at("model").get<std::string>() == "ekf";
+  m.sensors = SensorsFrom(sc, rate, ekf);
+  if (ekf) {
+    if (!m.navigation_enabled) {
+      throw config::ConfigErrors({{"", "/navigation/enabled",
+                                   "must be true with /navigation/model = \"ekf\": a filter's "
+                                   "errors cannot be switched off (false means perfect knowledge, "
+                                   "the knowledge_error model's)"}});
+    }
+    m.navigation_model = sim::NavigationModelKind::kEkf;
+    m.ekf = EkfFrom(m, nav.at("ekf"));
+  }
   CheckLogSignals(m);
   return m;
 }

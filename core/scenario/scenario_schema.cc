@@ -587,9 +587,10 @@ Schema ControllerSchema() {
 
 Schema NavigationSchema() {
   return Object(
-      "Navigation knowledge error: the controller sees truth plus seeded random walks — a "
-      "reduced-order stand-in for a visual-inertial estimator (docs/physics/gnc.md). Random-walk "
-      "coefficients have half-power units and are given as bare SI numbers.",
+      "Navigation: what the controller flies on (docs/physics/gnc.md). The knowledge_error model "
+      "(the default): truth plus seeded random walks — a reduced-order stand-in for a "
+      "visual-inertial estimator; random-walk coefficients have half-power units and are given as "
+      "bare SI numbers. The ekf model: an error-state Kalman filter on the sensors of /sensors.",
       {
           {"enabled", Bool("Apply the knowledge-error model").Default(true)},
           {"rate", Number(kFrequency, "Update rate of the estimate (the estimator's output "
@@ -617,6 +618,33 @@ Schema NavigationSchema() {
                                   .Min(0)},
           {"vertical_speed_noise", Number(kVelocity, "Vertical-speed estimate white noise σ")
                                        .Default(0.01).Min(0)},
+          {"model", Enum("What the GNC flies on: knowledge_error, truth plus the seeded errors "
+                         "above (fast: large campaigns); ekf, the error-state Kalman filter on the "
+                         "IMU, rangefinder, camera velocimetry and inclinometer of /sensors, which "
+                         "it fits whatever their enabled flags (the rate and error options above "
+                         "are then unused)",
+                         {"knowledge_error", "ekf"}).Default("knowledge_error")},
+          {"ekf",
+           Object("The error-state EKF (/navigation/model = \"ekf\"; core/gnc/ekf.h, "
+                  "docs/physics/gnc.md): its initial uncertainty P_0, from which the initial "
+                  "estimate is drawn (truth plus a draw), and its rangefinder geometry gate. The "
+                  "process and measurement noise are the fitted sensors' own figures",
+                  {
+                      {"initial_position_sigma",
+                       Number(kLength, "Initial position σ per axis").Default(0.05).Greater(0)},
+                      {"initial_velocity_sigma",
+                       Number(kVelocity, "Initial velocity σ per axis").Default(0.01).Greater(0)},
+                      {"initial_heading_sigma",
+                       Number(kAngle, "Initial heading σ").Default(1 * kDeg).Greater(0)},
+                      {"initial_tilt_sigma",
+                       Number(kAngle, "Initial roll and pitch σ when the inclinometer has no "
+                                      "reading at the start (its delay is not zero)")
+                           .Default(5 * kDeg).Greater(0)},
+                      {"max_range_tilt",
+                       Number(kAngle, "Largest tilt of the rangefinder's boresight from the "
+                                      "vertical at which its range is fused")
+                           .Default(60 * kDeg).Greater(0).Less(kPi / 2)},
+                  })},
       });
 }
 

@@ -16,6 +16,8 @@
 #include "core/environment/atmosphere.h"
 #include "core/environment/wind.h"
 #include "core/gnc/controller.h"
+#include "core/gnc/ekf.h"
+#include "core/gnc/estimation_error.h"
 #include "core/gnc/flight_plan.h"
 #include "core/gnc/gnc_types.h"
 #include "core/gnc/nav_error.h"
@@ -96,6 +98,17 @@ struct RunData {
   Eigen::VectorXd q, v, vdot, qdot, tau;
 
   gnc::NavErrorData nav;
+  // /navigation/model = "ekf": the filter, the sequences of the last packets it consumed and its
+  // signal mirrors (ekf.* and est.*, frames in core/sim/sim_signals.cc).
+  gnc::EkfData ekf;
+  std::uint64_t ekf_imu_seq = 0, ekf_range_seq = 0, ekf_camera_seq = 0, ekf_leveling_seq = 0;
+  double est_p_WB[3] = {0, 0, 0}, est_v_WB_W[3] = {0, 0, 0}, est_rpy[3] = {0, 0, 0};
+  double ekf_gyro_bias[3] = {0, 0, 0}, ekf_accel_bias[3] = {0, 0, 0};
+  double ekf_error[15] = {}, ekf_sigma[15] = {};
+  double ekf_nees = 0, ekf_range_nis = 0, ekf_range_innovation = 0, ekf_camera_nis = 0;
+  double ekf_camera_innovation[2] = {0, 0}, ekf_leveling_nis = 0;
+  // Estimation error of d.est against d.truth, every model (summary metrics).
+  gnc::EstimationErrorData est_error;
   gnc::FlightPlanData plan;
   gnc::ControllerData ctrl;
   gnc::TruthState truth;

@@ -1,5 +1,7 @@
 #include "core/sim/sim_signals.h"
 
+#include <string>
+
 #include "core/gnc/gnc_types.h"
 
 namespace rotorsweep::sim {
@@ -44,6 +46,39 @@ void DeclareSignals(const SimulationModel& model, RunData& d, output::SignalTabl
   s.Add({"nav.yaw_error", "rad", "", 1, "Navigation heading error"}, &d.nav_yaw_error);
   s.Add({"nav.p_NE", "m", "W", 2, "Estimated position North, East"}, d.est_p_NE);
   s.Add({"nav.height_agl", "m", "", 1, "Altimeter height above ground"}, &d.est_height);
+  if (model.navigation_model == NavigationModelKind::kEkf) {
+    // The EKF (core/gnc/ekf.h): the estimate the GNC flies on (compare body.*, the truth), and the
+    // filter's errors against the truth with its σ. I is the IMU's case frame.
+    s.Add({"est.p_WB", "m", "W", 3, "Estimated position of the fuselage reference point, North-East-Down"},
+          d.est_p_WB);
+    s.Add({"est.v_WB_W", "m/s", "W", 3, "Estimated velocity of the fuselage reference point"}, d.est_v_WB_W);
+    s.Add({"est.rpy", "rad", "W", 3, "Estimated roll, pitch, yaw (3-2-1 Euler angles of R_WB)"}, d.est_rpy);
+    s.Add({"ekf.gyro_bias", "rad/s", "I", 3, "Estimated gyro bias"}, d.ekf_gyro_bias);
+    s.Add({"ekf.accel_bias", "m/s^2", "I", 3, "Estimated accelerometer bias"}, d.ekf_accel_bias);
+    const char* what[5] = {"position", "velocity", "attitude", "gyro_bias", "accel_bias"};
+    const char* unit[5] = {"m", "m/s", "rad", "rad/s", "m/s^2"};
+    const char* frame[5] = {"W", "W", "B", "I", "I"};
+    const char* err[5] = {"True minus estimated position of the IMU", "True minus estimated velocity of the IMU",
+                          "Attitude error Log(q_est^-1 q_true), rotation vector",
+                          "True minus estimated gyro bias", "True minus estimated accelerometer bias"};
+    for (int b = 0; b < 5; ++b) {
+      s.Add({std::string("ekf.") + what[b] + "_error", unit[b], frame[b], 3, err[b]}, d.ekf_error + 3 * b);
+      s.Add({std::string("ekf.") + what[b] + "_sigma", unit[b], frame[b], 3,
+             std::string("Filter standard deviation of the ") + what[b] + " error (sqrt of P's diagonal)"},
+            d.ekf_sigma + 3 * b);
+    }
+    s.Add({"ekf.nees", "1", "", 1, "Normalised estimation error squared of the 15 error states (chi-square, 15 dof)"},
+          &d.ekf_nees);
+    s.Add({"ekf.range_innovation", "m", "", 1, "Innovation of the last fused range"}, &d.ekf_range_innovation);
+    s.Add({"ekf.range_nis", "1", "", 1, "Normalised innovation squared of the last fused range (1 dof)"},
+          &d.ekf_range_nis);
+    s.Add({"ekf.camera_innovation", "m/s", "C", 2, "Innovation of the last fused camera velocity (x_C, y_C)"},
+          d.ekf_camera_innovation);
+    s.Add({"ekf.camera_nis", "1", "", 1, "Normalised innovation squared of the last fused camera velocity (2 dof)"},
+          &d.ekf_camera_nis);
+    s.Add({"ekf.leveling_nis", "1", "", 1, "Normalised innovation squared of the last fused inclinometer reading (2 dof)"},
+          &d.ekf_leveling_nis);
+  }
   // Sensors (core/sensors/): the newest delivered packet (held until the next), its time stamp,
   // and the truth it sampled. C is each sensor's case frame (its mount under /sensors).
   sensors::SensorSuiteData& sd = d.sensors;

@@ -27,6 +27,7 @@
 #include "core/environment/terrain.h"
 #include "core/environment/wind.h"
 #include "core/gnc/controller.h"
+#include "core/gnc/ekf.h"
 #include "core/gnc/flight_plan.h"
 #include "core/gnc/mixer.h"
 #include "core/gnc/nav_error.h"
@@ -38,6 +39,10 @@
 namespace rotorsweep::sim {
 
 enum class RotorMode { kBladeResolved, kAzimuthAveraged };
+
+// What the GNC flies on (/navigation/model): truth plus the knowledge-error model (nav_error.h,
+// the default), or the error-state EKF on the sensors (ekf.h).
+enum class NavigationModelKind { kKnowledgeError, kEkf };
 
 // One rotor: aerodynamics, inflow, drive train and pitch control.
 struct RotorComponent {
@@ -134,6 +139,10 @@ struct SimulationModel {
   gnc::ControllerOptions controller;  // mass, inertia and gravity filled by the builder
   bool navigation_enabled = true;
   gnc::NavErrorModel navigation;
+  NavigationModelKind navigation_model = NavigationModelKind::kKnowledgeError;
+  // kEkf: the filter (its mounts and noise from the fitted IMU, rangefinder, camera and
+  // inclinometer, which the scenario builder fits for it).
+  gnc::EkfModel ekf;
   Eigen::Vector2d target_NE = Eigen::Vector2d::Zero();
   Eigen::Vector2d initial_NE = Eigen::Vector2d::Zero();
   double initial_heading = 0;

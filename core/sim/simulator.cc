@@ -156,19 +156,9 @@ void Simulator::Impl::StepSensors(std::int64_t tick, double t) {
   sensors::StepSensors(model.sensors, data.sensors, truth, *model.terrain);
 }
 
-// The knowledge error is updated on its own schedule (the estimator's output rate) and held
-// between updates, so controllers at different rates fly the same realisation.
+// The knowledge-error model or the EKF, then the estimation error (core/sim/stages.h).
 void Simulator::Impl::StepNavigation(std::int64_t tick) {
-  RunData& d = data;
-  const int nav_every = model.settings.navigation_every_ticks;
-  if (model.navigation_enabled && tick % nav_every == 0) {
-    if (tick > 0) {
-      gnc::StepNavError(model.navigation, d.nav, model.settings.navigation_period,
-                        d.truth.v_WB_W.head<2>(), d.normal);
-    }
-    gnc::SampleNavNoise(model.navigation, d.nav, d.normal);
-  }
-  gnc::CalcEstimatedState(model.navigation, d.nav, d.truth, &d.est);
+  sim::StepNavigation(model, data, tick, observer.touched_down);
 }
 
 // Flight plan, then the controller and mixer (or ground idle): the servo command delay lines and
@@ -771,6 +761,17 @@ std::vector<output::SummaryMetric> Simulator::Summary() const {
   add("nav_error_final",
       std::hypot(d.nav.position_error_NE[0], d.nav.position_error_NE[1]), "m",
       "Horizontal navigation knowledge error at the end");
+  {
+    // Estimation error of what the GNC flew on (core/gnc/estimation_error.h), either model.
+    const gnc::EstimationErrorData& e = d.est_error;
+    add("nav_position_error_touchdown", e.touchdown.position, "m", "Estimation error |p_est - p| at touchdown (NaN without one)");
+    add("nav_velocity_error_touchdown", e.touchdown.velocity, "m/s", "Estimation error |v_est - v| at touchdown (NaN without one)");
+    add("nav_attitude_error_touchdown", e.touchdown.attitude, "rad", "Attitude estimation error (rotation angle) at touchdown (NaN without one)");
+    add("nav_position_error_max", e.max.position, "m", "Largest estimation error |p_est - p| up to touchdown");
+    add("nav_velocity_error_max", e.max.velocity, "m/s", "Largest estimation error |v_est - v| up to touchdown");
+    add("nav_attitude_error_max", e.max.attitude, "rad", "Largest attitude estimation error up to touchdown");
+  }
+  if (s.model.navigation_model == NavigationModelKind::kEkf) AddEkfSummary(d.ekf, m);
   m.push_back({"fault", d.plan.num_faults > 0 ? std::string(gnc::ToString(d.plan.faults[0].reason))
                                               : std::string("none"),
                "", "First fault that made the controller land now"});

@@ -4,8 +4,12 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <string>
 
 #include "core/aero/fuselage_drag.h"
+#include "core/gnc/ekf.h"
+#include "core/gnc/estimation_error.h"
+#include "core/gnc/nav_error.h"
 #include "core/math/rotation.h"
 #include "core/sim/flap_hinge.h"
 
@@ -389,6 +393,125 @@ void UpdateVehicleSignals(const SimulationModel& model, RunData& d, const double
   d.speed = v_W.head<2>().norm();
   d.energy = x[L.energy];
   d.battery_charge = x[L.battery_charge];
+}
+
+namespace {
+
+void Copy3(const Eigen::Vector3d& v, double* out) {
+  for (int k = 0; k < 3; ++k) out[k] = v[k];
+}
+
+Eigen::Vector3d Draw3(gnc::NormalSource& normal) {
+  const double a = normal.Next(), b = normal.Next(), c = normal.Next();
+  return {a, b, c};
+}
+
+// The EKF's tick (StepNavigation in stages.h).
+void StepEkf(const SimulationModel& model, RunData& d, std::int64_t tick) {
+  const gnc::EkfModel& em = model.ekf;
+  gnc::EkfData& f = d.ekf;
+  const sensors::SensorSuiteData& s = d.sensors;
+  if (tick == 0 || !f.initialised) {
+    const Eigen::Matrix3d R = d.truth.q_WB.toRotationMatrix();
+    gnc::EkfInitialState init;
+    init.p_WI_W = d.truth.p_WB_W + R * em.imu.p_BX_B + em.initial_position_sigma * Draw3(d.normal);
+    init.heading = gnc::YawOf(d.truth.q_WB) + em.initial_heading_sigma * d.normal.Next();
+    const sensors::InclinometerPacket& incl = s.latest_inclinometer;
+    if (incl.sequence > 0 && incl.valid) {
+      init.has_leveling = true;
+      init.roll_pitch_L = incl.roll_pitch;
+    }
+    d.ekf_leveling_seq = incl.sequence;
+    gnc::ResetEkf(em, f, static_cast<double>(tick) / model.settings.controller_rate, init);
+    f.v = em.initial_velocity_sigma * Draw3(d.normal);
+    d.ekf_range_seq = s.latest_rangefinder.sequence;
+    d.ekf_camera_seq = s.latest_camera.sequence;
+  }
+  const sensors::ImuPacket& imu = s.latest_imu;
+  if (imu.sequence != d.ekf_imu_seq) {
+    d.ekf_imu_seq = imu.sequence;
+    gnc::PropagateEkf(em, f, imu.time, imu.gyro_C, imu.accel_C);
+  }
+  if (const sensors::RangefinderPacket& p = s.latest_rangefinder; p.sequence != d.ekf_range_seq) {
+    d.ekf_range_seq = p.sequence;
+    if (p.valid) gnc::UpdateEkfRange(em, f, p.range);
+  }
+  if (const sensors::CameraPacket& p = s.latest_camera; p.sequence != d.ekf_camera_seq) {
+    d.ekf_camera_seq = p.sequence;
+    if (p.valid) gnc::UpdateEkfCamera(em, f, p.velocity_C, p.depth, p.features, p.time - p.base_time);
+  }
+  if (const sensors::InclinometerPacket& p = s.latest_inclinometer; p.sequence != d.ekf_leveling_seq) {
+    d.ekf_leveling_seq = p.sequence;
+    const bool on_ground =
+        d.plan.mode == gnc::FlightMode::kPreflight || d.plan.mode == gnc::FlightMode::kSpinUp;
+    if (p.valid && on_ground) gnc::UpdateEkfLeveling(em, f, p.roll_pitch);
+  }
+  gnc::CalcEkfEstimate(em, f, &d.est);
+  d.est.contact = d.truth.contact;
+  d.est.energy_used = d.truth.energy_used;
+
+  // Signals and the errors against the truth.
+  Copy3(d.est.p_WB_W, d.est_p_WB);
+  Copy3(d.est.v_WB_W, d.est_v_WB_W);
+  Copy3(math::RpyFromRotation(d.est.q_WB.toRotationMatrix()), d.est_rpy);
+  Copy3(f.b_g, d.ekf_gyro_bias);
+  Copy3(f.b_a, d.ekf_accel_bias);
+  gnc::EkfTruth truth;
+  truth.p_WB_W = d.truth.p_WB_W;
+  truth.v_WB_W = d.truth.v_WB_W;
+  truth.q_WB = d.truth.q_WB;
+  truth.w_WB_B = d.truth.w_WB_B;
+  truth.gyro_bias_I = s.imu.gyro_bias;
+  truth.accel_bias_I = s.imu.accel_bias;
+  const gnc::EkfVector e = gnc::CalcEkfErrorState(em, f, truth);
+  for (int k = 0; k < gnc::kEkfStates; ++k) {
+    d.ekf_error[k] = e[k];
+    d.ekf_sigma[k] = std::sqrt(std::max(f.P(k, k), 0.0));
+  }
+  d.ekf_nees = gnc::CalcNees(f, e);
+  d.ekf_range_nis = f.range.last;
+  d.ekf_range_innovation = f.range.innovation[0];
+  d.ekf_camera_nis = f.camera.last;
+  d.ekf_camera_innovation[0] = f.camera.innovation[0];
+  d.ekf_camera_innovation[1] = f.camera.innovation[1];
+  d.ekf_leveling_nis = f.inclinometer.last;
+  d.nav.position_error_NE = (d.est.p_WB_W - d.truth.p_WB_W).head<2>();
+  d.nav.yaw_error = gnc::WrapAngle(gnc::YawOf(d.est.q_WB) - gnc::YawOf(d.truth.q_WB));
+}
+
+}  // namespace
+
+void StepNavigation(const SimulationModel& model, RunData& d, std::int64_t tick, bool touched_down) {
+  if (model.navigation_model == NavigationModelKind::kEkf) {
+    StepEkf(model, d, tick);
+  } else {
+    // The knowledge error is updated on its own schedule (the estimator's output rate) and held
+    // between updates, so controllers at different rates fly the same realisation.
+    const int nav_every = model.settings.navigation_every_ticks;
+    if (model.navigation_enabled && tick % nav_every == 0) {
+      if (tick > 0) {
+        gnc::StepNavError(model.navigation, d.nav, model.settings.navigation_period,
+                          d.truth.v_WB_W.head<2>(), d.normal);
+      }
+      gnc::SampleNavNoise(model.navigation, d.nav, d.normal);
+    }
+    gnc::CalcEstimatedState(model.navigation, d.nav, d.truth, &d.est);
+  }
+  gnc::StepEstimationError(d.est_error, d.est, d.truth, touched_down);
+}
+
+void AddEkfSummary(const gnc::EkfData& ekf, std::vector<output::SummaryMetric>& metrics) {
+  auto add = [&metrics](const char* name, const gnc::EkfNis& n, const char* what, int dof) {
+    metrics.push_back({std::string("ekf_") + name + "_updates", n.count, "1",
+                       std::string("EKF updates fused from the ") + what});
+    metrics.push_back({std::string("ekf_") + name + "_nis_mean",
+                       n.count > 0 ? n.sum / static_cast<double>(n.count) : kNaN, "1",
+                       std::string("Mean normalised innovation squared of the ") + what +
+                           " updates (" + std::to_string(dof) + " for a consistent filter)"});
+  };
+  add("range", ekf.range, "rangefinder", 1);
+  add("camera", ekf.camera, "camera velocimetry", 2);
+  add("leveling", ekf.inclinometer, "inclinometer", 2);
 }
 
 }  // namespace rotorsweep::sim

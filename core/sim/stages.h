@@ -28,6 +28,12 @@
 // complete evaluation, as the log has always shown. A stage that returns false has filled xdot
 // with NaN: the evaluation ends there and the integrator (or the end check) treats the run as
 // diverged. Nothing here allocates or throws.
+#include <cstdint>
+#include <vector>
+
+#include "core/gnc/ekf.h"
+#include "core/output/run_file.h"
+
 #include "core/sim/run_data.h"
 #include "core/sim/simulation_model.h"
 
@@ -52,5 +58,23 @@ void RefreshPositionKinematics(const SimulationModel& model, RunData& d, const d
 
 // At a tick: the vehicle-level signals (pose, velocity, height, tilt, energy) at x.
 void UpdateVehicleSignals(const SimulationModel& model, RunData& d, const double* x);
+
+// At a tick, after the truth is sampled and the sensors stepped: the navigation into d.est.
+//   knowledge error (default): the error states on their own schedule (every
+//     navigation_every_ticks, held in between), then truth plus error (core/gnc/nav_error.h);
+//   EKF: at tick 0 the filter starts from the truth plus a draw of its P_0 (position, heading,
+//     velocity: 7 draws of the navigation stream) with the inclinometer's leveling; then each new
+//     IMU packet propagates it, and each new valid rangefinder and camera packet (and inclinometer
+//     packet while the plan is in pre-flight or spin-up) updates it (core/gnc/ekf.h); the
+//     estimate, its errors against the truth (at the IMU, with the IMU's true biases), σ, NEES and
+//     NIS go to the ekf.* and est.* signals, and d.nav's position and heading errors are set to
+//     the filter's (nav.position_error, nav.yaw_error, nav_error_final mean the same for both).
+// Then, for both, the estimation error of d.est (core/gnc/estimation_error.h); `touched_down` is
+// the flight observer's flag from the previous tick. Allocates nothing.
+void StepNavigation(const SimulationModel& model, RunData& d, std::int64_t tick, bool touched_down);
+
+// The EKF's consistency figures as summary metrics (EKF runs only): per fused sensor the number of
+// updates and their mean NIS (χ² with 1 dof for the range, 2 for the camera and the leveling).
+void AddEkfSummary(const gnc::EkfData& ekf, std::vector<output::SummaryMetric>& metrics);
 
 }  // namespace rotorsweep::sim
