@@ -625,7 +625,7 @@ Schema NavigationSchema() {
                          "are then unused)",
                          {"knowledge_error", "ekf"}).Default("knowledge_error")},
           {"ekf",
-           Object("The error-state EKF (/navigation/model = \"ekf\"; core/gnc/ekf.h, "
+           Object("The error-state EKF of the ekf model (core/gnc/ekf.h, "
                   "docs/physics/gnc.md): its initial uncertainty P_0, from which the initial "
                   "estimate is drawn (truth plus a draw), and its rangefinder geometry gate. The "
                   "process and measurement noise are the fitted sensors' own figures",
