@@ -350,44 +350,42 @@ void Ekf() {
                 Metric(t.summary, "nav_position_error_touchdown"), Load1());
   }
 
-  std::printf("\n8b. The filter alone per 500 Hz tick (propagate every tick, range every 10, camera every 17), "
-              "mean of 200 000 ticks\n");
+  std::printf("\n8b. The filter alone on a 500 Hz hover, 200 000 ticks per loop; each loop adds one function to the "
+              "one before, and the differences give its cost\n");
   const scenario::LoadedScenario loaded = scenario::LoadScenario({kFlight59}, {"/navigation/model=ekf"});
   const gnc::EkfModel& m = loaded.model.ekf;
-  gnc::EkfData d;
-  gnc::EkfInitialState init;
-  init.p_WI_W = Eigen::Vector3d(0, 0, -10);
-  init.has_leveling = true;
-  gnc::ResetEkf(m, d, 0.0, init);
-  gnc::EstimatedState est;
   const int n = 200000;
   double cpu[4] = {0, 0, 0, 0};
   double checksum = 0;
-  for (int k = 1; k <= n; ++k) {
-    const double t = k / 500.0;
+  for (int level = 0; level < 4; ++level) {
+    gnc::EkfData d;
+    gnc::EkfInitialState init;
+    init.p_WI_W = Eigen::Vector3d(0, 0, -10);
+    init.has_leveling = true;
+    gnc::ResetEkf(m, d, 0.0, init);
+    gnc::EstimatedState est;
     const double c0 = ThreadCpu();
-    gnc::PropagateEkf(m, d, t, Eigen::Vector3d(1e-3 * std::sin(t), 0, 0), Eigen::Vector3d(0, 0, -3.711));
-    const double c1 = ThreadCpu();
-    if (k % 10 == 0) gnc::UpdateEkfRange(m, d, 10.0 + 0.01 * std::sin(3 * t));
-    const double c2 = ThreadCpu();
-    if (k % 17 == 0) gnc::UpdateEkfCamera(m, d, Eigen::Vector2d(0.01 * std::cos(t), 0), 10.0, 60, 17 / 500.0);
-    const double c3 = ThreadCpu();
-    gnc::CalcEkfEstimate(m, d, &est);
-    const double c4 = ThreadCpu();
-    cpu[0] += c1 - c0;
-    cpu[1] += c2 - c1;
-    cpu[2] += c3 - c2;
-    cpu[3] += c4 - c3;
-    checksum += est.height_agl;
+    for (int k = 1; k <= n; ++k) {
+      const double t = k / 500.0;
+      gnc::PropagateEkf(m, d, t, Eigen::Vector3d(1e-3 * std::sin(t), 0, 0), Eigen::Vector3d(0, 0, -3.711));
+      if (level >= 1 && k % 10 == 0) gnc::UpdateEkfRange(m, d, 10.0 + 0.01 * std::sin(3 * t));
+      if (level >= 2 && k % 17 == 0) {
+        gnc::UpdateEkfCamera(m, d, Eigen::Vector2d(0.01 * std::cos(t), 0), 10.0, 60, 17 / 500.0);
+      }
+      if (level >= 3) gnc::CalcEkfEstimate(m, d, &est);
+    }
+    cpu[level] = ThreadCpu() - c0;
+    checksum += d.p.z() + est.height_agl;
   }
-  std::printf("%-34s %10s\n", "function", "us/tick");
-  std::printf("%-34s %10.3f\n", "PropagateEkf", 1e6 * cpu[0] / n);
-  std::printf("%-34s %10.3f   (%.3f us per update)\n", "UpdateEkfRange (1 in 10)", 1e6 * cpu[1] / n,
-              1e6 * cpu[1] / (n / 10));
-  std::printf("%-34s %10.3f   (%.3f us per update)\n", "UpdateEkfCamera (1 in 17)", 1e6 * cpu[2] / n,
-              1e6 * cpu[2] / (n / 17));
-  std::printf("%-34s %10.3f   (checksum %.6g; clock reads included)\n", "CalcEkfEstimate", 1e6 * cpu[3] / n,
-              checksum);
+  std::printf("%-40s %10s %12s\n", "function", "us/tick", "us/call");
+  std::printf("%-40s %10.3f %12.3f\n", "PropagateEkf (every tick)", 1e6 * cpu[0] / n, 1e6 * cpu[0] / n);
+  std::printf("%-40s %10.3f %12.3f\n", "UpdateEkfRange (1 tick in 10)", 1e6 * (cpu[1] - cpu[0]) / n,
+              1e6 * (cpu[1] - cpu[0]) / (n / 10));
+  std::printf("%-40s %10.3f %12.3f\n", "UpdateEkfCamera (1 tick in 17)", 1e6 * (cpu[2] - cpu[1]) / n,
+              1e6 * (cpu[2] - cpu[1]) / (n / 17));
+  std::printf("%-40s %10.3f %12.3f\n", "CalcEkfEstimate (every tick)", 1e6 * (cpu[3] - cpu[2]) / n,
+              1e6 * (cpu[3] - cpu[2]) / n);
+  std::printf("%-40s %10.3f   (checksum %.6g, load %.2f)\n", "all", 1e6 * cpu[3] / n, checksum, Load1());
 }
 
 }  // namespace
