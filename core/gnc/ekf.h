@@ -25,8 +25,8 @@
 //   v ← v + T (R(q ⊗ Exp(ω_B T / 2)) a_B + g_W)           (attitude at mid-interval)
 //   p ← p + T (v_old + v_new) / 2
 // (exact for the simulated IMU without noise except the trapezoidal position.) Error state:
-//   δx ← F δx + w,   F = I + blocks:  F_pv = I T,  F_vθ = −R [a_B]× T,  F_v,ba = −R R_BI T,
-//                    F_θθ = Exp(ω_B T)ᵀ,  F_θ,bg = −R_BI T
+//   δx ← F δx + w,   F = I except the blocks  F_pv = I T,  F_vθ = −R [a_B]× T,
+//                    F_v,ba = −R R_BI T,  F_θθ = Exp(ω_B T)ᵀ,  F_θ,bg = −R_BI T   (R at the start)
 //   Q = diag(0, N_a² T I, N_g² T I, q_g T I, q_a T I)
 // with N the white-noise densities (angle / velocity random walk) and the biases modelled as
 // random walks with the driving density of the IMU's Gauss–Markov bias, q = 2 σ_gm² / T_c
@@ -50,9 +50,10 @@
 //     stands on the ground; R = (σ² + lsb²/12) I.
 // Jacobians (R = R̂ (I + [δθ]×)):  ∂(R l)/∂δθ = −R̂ [l]×,  ∂(Rᵀ v)/∂δθ = [R̂ᵀ v]×.
 //
-// Initialisation (ResetEkf, at the first IMU packet): roll and pitch from the inclinometer's
-// reading (level with initial_tilt_sigma when none is given), the heading and position given by
-// the caller (they are the truth plus a draw of P0 in the simulator: x̂_0 ~ N(x_0, P_0)), v = 0.
+// Initialisation (ResetEkf; the simulator calls it at tick 0, core/sim/stages.h): roll and pitch
+// from the inclinometer's reading (level with initial_tilt_sigma when none is given), the heading
+// and position given by the caller (the truth plus a draw of P_0 in the simulator, which also
+// draws v̂_0: x̂_0 ~ N(x_0, P_0)), v = 0, biases at the known fixed turn-on biases.
 // P_0 = diag(σ_p0² I, σ_v0² I, (σ_tilt², σ_tilt², σ_ψ0²), σ_bg0² I, σ_ba0² I).
 //
 // Estimate (CalcEkfEstimate): the fuselage reference point p_WB = p − R p_BI,

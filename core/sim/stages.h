@@ -63,7 +63,8 @@ void UpdateVehicleSignals(const SimulationModel& model, RunData& d, const double
 //   knowledge error (default): the error states on their own schedule (every
 //     navigation_every_ticks, held in between), then truth plus error (core/gnc/nav_error.h);
 //   EKF: at tick 0 the filter starts from the truth plus a draw of its P_0 (position, heading,
-//     velocity: 7 draws of the navigation stream) with the inclinometer's leveling; then each new
+//     velocity: 7 draws of the navigation stream) with the inclinometer's leveling (the range
+//     and camera packets delivered at tick 0 are left out: the filter starts there); then each new
 //     IMU packet propagates it, and each new valid rangefinder and camera packet (and inclinometer
 //     packet while the plan is in pre-flight or spin-up) updates it (core/gnc/ekf.h); the
 //     estimate, its errors against the truth (at the IMU, with the IMU's true biases), σ, NEES and
