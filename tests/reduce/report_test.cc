@@ -16,6 +16,52 @@ using namespace rotorsweep::reduce;
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
+namespace {
+
+// The ground under the landings is the scenario's terrain, sampled where the plot looks (plane +
+// sinusoid: heights and hillshade against their closed forms). Called by the first test case on
+// the report.json it wrote (ctest runs the cases in random order).
+void CheckTerrainUnderlay(const Json& j) {
+  REQUIRE(j["terrain"].size() == 1);  // both cells: the same terrain and target
+  const Json& u = j["terrain"][0];
+  CHECK(u["cells"] == Json::array({0, 1}));
+  CHECK(u["source"] == "plane + sinusoid");
+  const int nn = u["n_north"], ne = u["n_east"];
+  const double n0 = u["north0"], e0 = u["east0"], step = u["step"];
+  const double tn = u["target_W"][0], te = u["target_W"][1];
+  REQUIRE(nn == kUnderlayCells);
+  REQUIRE(u["height"].size() == static_cast<std::size_t>(nn * ne));
+  const double pi = 3.14159265358979323846, az = 315 * pi / 180, el = 45 * pi / 180;
+  double worst_h = 0, worst_s = 0;
+  for (int i = 0; i < nn; i += 7) {
+    for (int k = 0; k < ne; k += 5) {
+      const double N = tn + n0 + (i + 0.5) * step, E = te + e0 + (k + 0.5) * step;
+      const double s = N * std::cos(1.0) + E * std::sin(1.0);
+      const double h = 2.0 - std::tan(0.05) * (N * std::cos(0.5) + E * std::sin(0.5)) + 0.3 * std::sin(2 * pi * s / 4.0 + 0.2);
+      const double g = 0.3 * 2 * pi / 4.0 * std::cos(2 * pi * s / 4.0 + 0.2);
+      const double hN = -std::tan(0.05) * std::cos(0.5) + g * std::cos(1.0), hE = -std::tan(0.05) * std::sin(0.5) + g * std::sin(1.0);
+      const double norm = std::sqrt(1 + hN * hN + hE * hE);
+      // n_W = (-hN, -hE, -1) / norm; sun (cos el cos az, cos el sin az, -sin el)
+      const double shade = std::max(0.0, (-hN * std::cos(el) * std::cos(az) - hE * std::cos(el) * std::sin(az) + std::sin(el)) / norm);
+      const std::size_t idx = static_cast<std::size_t>(i * ne + k);
+      worst_h = std::max(worst_h, std::abs(u["height"][idx].get<double>() - h));
+      worst_s = std::max(worst_s, std::abs(u["shade"][idx].get<double>() - shade));
+    }
+  }
+  CHECK(worst_h <= 5e-4 + 1e-9);  // heights are written to the millimetre
+  CHECK(worst_s <= 5e-4 + 1e-9);
+  // The grid covers every landing and the airfield (in the target's local frame).
+  const double e1 = e0 + ne * step, n1 = n0 + nn * step;
+  for (const auto& v : j["analysis"]["airfield"]["vertices"]) {
+    CHECK(v[1].get<double>() - te > e0);
+    CHECK(v[1].get<double>() - te < e1);
+    CHECK(v[0].get<double>() - tn > n0);
+    CHECK(v[0].get<double>() - tn < n1);
+  }
+}
+
+}  // namespace
+
 TEST_CASE("report: self-contained index.html, report.json and trajectory CSVs", "[report]") {
   const fs::path dir = fs::path(RS_BINARY_DIR) / "tests" / "reduce" / "report_campaign";
   fs::remove_all(dir);
@@ -70,6 +116,7 @@ TEST_CASE("report: self-contained index.html, report.json and trajectory CSVs", 
   CHECK(page.find("<link") == std::string::npos);
   CHECK(page.find("/*@") == std::string::npos);  // every template slot filled
   const Json j = Json::parse(std::ifstream(dir / "report" / "report.json"));
+  CheckTerrainUnderlay(j);
   CHECK(j["runs"].size() == 120);
   CHECK(j["tracks"].size() == 117);  // 120 - 2 missing - 1 timed out (crashed runs have tracks)
   CHECK(j["requirements"].size() == 4);
@@ -185,47 +232,4 @@ TEST_CASE("report: a 2 x 2 trade (rpm x density) for the render test; the page's
   CHECK(page["runs"][0]["inputs"][0].dump().size() <= 8);  // the page: six significant digits ("-5.12345")
   CHECK(page["tracks"][0]["n"][1].dump().size() <= 9);     // tracks: five ("-0.012345")
   CHECK(page["cells"] == file["cells"]);        // statistics are not rounded
-}
-
-TEST_CASE("report: the ground under the landings is the scenario's terrain, sampled where the plot looks "
-          "(plane + sinusoid: heights and hillshade against their closed forms)", "[report]") {
-  const fs::path dir = fs::path(RS_BINARY_DIR) / "tests" / "reduce" / "report_campaign";
-  REQUIRE(fs::exists(dir / "report" / "report.json"));  // the first test case wrote it
-  const Json j = Json::parse(std::ifstream(dir / "report" / "report.json"));
-  REQUIRE(j["terrain"].size() == 1);  // both cells: the same terrain and target
-  const Json& u = j["terrain"][0];
-  CHECK(u["cells"] == Json::array({0, 1}));
-  CHECK(u["source"] == "plane + sinusoid");
-  const int nn = u["n_north"], ne = u["n_east"];
-  const double n0 = u["north0"], e0 = u["east0"], step = u["step"];
-  const double tn = u["target_W"][0], te = u["target_W"][1];
-  REQUIRE(nn == kUnderlayCells);
-  REQUIRE(u["height"].size() == static_cast<std::size_t>(nn * ne));
-  const double pi = 3.14159265358979323846, az = 315 * pi / 180, el = 45 * pi / 180;
-  double worst_h = 0, worst_s = 0;
-  for (int i = 0; i < nn; i += 7) {
-    for (int k = 0; k < ne; k += 5) {
-      const double N = tn + n0 + (i + 0.5) * step, E = te + e0 + (k + 0.5) * step;
-      const double s = N * std::cos(1.0) + E * std::sin(1.0);
-      const double h = 2.0 - std::tan(0.05) * (N * std::cos(0.5) + E * std::sin(0.5)) + 0.3 * std::sin(2 * pi * s / 4.0 + 0.2);
-      const double g = 0.3 * 2 * pi / 4.0 * std::cos(2 * pi * s / 4.0 + 0.2);
-      const double hN = -std::tan(0.05) * std::cos(0.5) + g * std::cos(1.0), hE = -std::tan(0.05) * std::sin(0.5) + g * std::sin(1.0);
-      const double norm = std::sqrt(1 + hN * hN + hE * hE);
-      // n_W = (-hN, -hE, -1) / norm; sun (cos el cos az, cos el sin az, -sin el)
-      const double shade = std::max(0.0, (-hN * std::cos(el) * std::cos(az) - hE * std::cos(el) * std::sin(az) + std::sin(el)) / norm);
-      const std::size_t idx = static_cast<std::size_t>(i * ne + k);
-      worst_h = std::max(worst_h, std::abs(u["height"][idx].get<double>() - h));
-      worst_s = std::max(worst_s, std::abs(u["shade"][idx].get<double>() - shade));
-    }
-  }
-  CHECK(worst_h <= 5e-4 + 1e-9);  // heights are written to the millimetre
-  CHECK(worst_s <= 5e-4 + 1e-9);
-  // The grid covers every landing and the airfield (in the target's local frame).
-  const double e1 = e0 + ne * step, n1 = n0 + nn * step;
-  for (const auto& v : j["analysis"]["airfield"]["vertices"]) {
-    CHECK(v[1].get<double>() - te > e0);
-    CHECK(v[1].get<double>() - te < e1);
-    CHECK(v[0].get<double>() - tn > n0);
-    CHECK(v[0].get<double>() - tn < n1);
-  }
 }
