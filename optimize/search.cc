@@ -172,7 +172,7 @@ struct Point {
 // microseconds per design), and batches of designs are found by speculation:
 //   - a pass answers every design flown so far (keyed by the scaled design, bit for bit) and
 //     confirms them in the order asked: the evaluations of the result;
-//   - at the first design not flown yet it goes on with placeholder values, twice: probe "high"
+//   - at the first design not flown yet it goes on with stand-in probe values, twice: probe "high"
 //     answers each unknown design with a value worse than any real one (constraints violated),
 //     rising with each unknown; probe "low" with one better than any (constraints satisfied),
 //     falling. Designs that both probes ask at the same place of the sequence did not depend on
@@ -240,7 +240,7 @@ class Evaluator {
       has_last_ = true;
       return last_;
     }
-    if (flown != flown_.end()) {  // known, but where it is asked depends on placeholders
+    if (flown != flown_.end()) {  // known, but where it is asked depends on the probe values
       last_ = flown->second;
       has_last_ = true;
       return last_;
@@ -440,6 +440,47 @@ std::string Walls(const Evaluation& e) {
 
 std::string EvalDir(int index) { return fmt::format("evals/{:06d}", index); }
 
+// Flies `points` as one batch of evaluations of `phase` through one pool: make(e) derives each
+// evaluation's campaign from its design e.x, score(e, flown) fills what the problem makes of the
+// reduced campaign. At an interrupted evaluation it sets `interrupted` and scores no further.
+template <typename XOf, typename Make, typename Score>
+std::vector<Evaluation> FlyBatch(const std::vector<Point>& points, const char* phase, const XOf& x_of,
+                                 const Make& make, const Score& score, const fs::path& out_dir,
+                                 const ExecutionOptions& execution, bool& interrupted) {
+  std::vector<Evaluation> out;
+  std::vector<campaigns::LoadedCampaign> campaigns;
+  campaigns.reserve(points.size());
+  std::vector<Flight> flights;
+  for (const Point& p : points) {
+    Evaluation e;
+    e.index = p.flight;
+    e.phase = phase;
+    e.z = p.z;
+    e.x = x_of(p.z);
+    e.dir = EvalDir(p.flight);
+    e.batch = points.front().flight;
+    e.batch_size = static_cast<int>(points.size());
+    campaigns.push_back(make(e));
+    out.push_back(std::move(e));
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) flights.push_back({&campaigns[i], out_dir / out[i].dir, false});
+  const std::vector<Flown> flown = FlyCampaigns(flights, execution);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Evaluation& e = out[i];
+    const Flown& f = flown[i];
+    e.wall = f.wall;
+    e.fly_wall = f.fly_wall;
+    if (f.totals.interrupted) {
+      interrupted = true;
+      return out;
+    }
+    score(e, f);
+    e.done = f.reduced.done;
+    e.failed = f.reduced.failed;
+  }
+  return out;
+}
+
 bool UsesTrajectories(const campaigns::LoadedCampaign& c) {
   const json& a = c.campaign.at("analysis");
   return a.contains("clearance") && !a["clearance"].is_null();
@@ -495,46 +536,19 @@ OptimizeResult RunOptimize(const Problem& problem, const SearchOptions& options)
   };
   Evaluator* current = nullptr;
   auto fly = [&](const std::vector<Point>& points) {
-    std::vector<Evaluation> out;
-    std::vector<campaigns::LoadedCampaign> campaigns;
-    campaigns.reserve(points.size());
-    std::vector<Flight> flights;
-    for (const Point& p : points) {
-      Evaluation e;
-      e.index = p.flight;
-      e.phase = "optimize";
-      e.z = p.z;
-      e.x = x_of(p.z);
-      e.dir = EvalDir(p.flight);
-      e.batch = points.front().flight;
-      e.batch_size = static_cast<int>(points.size());
-      campaigns.push_back(DeriveCampaign(problem.campaign, edit_for(e.x)));
-      out.push_back(std::move(e));
-    }
-    for (std::size_t i = 0; i < points.size(); ++i)
-      flights.push_back({&campaigns[i], options.out / out[i].dir, false});
-    const std::vector<Flown> flown = FlyCampaigns(flights, options.execution);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      Evaluation& e = out[i];
-      const Flown& f = flown[i];
-      e.wall = f.wall;
-      e.fly_wall = f.fly_wall;
-      if (f.totals.interrupted) {
-        current->interrupted = true;
-        return out;
-      }
-      const StatisticValue v = EvaluateStatistic(f.reduced, s.objective, 0);
-      e.objective = v.value;
-      e.n = v.n;
-      e.n_without_value = v.n_without_value;
-      e.f = std::isfinite(v.value) ? (s.objective.maximize ? -v.value : v.value) : kPenalty;
-      e.constraints = EvaluateConstraints(f.reduced, s.constraints, 0);
-      for (const ConstraintValue& cv : e.constraints) e.feasible = e.feasible && cv.g <= 0;
-      e.runs = f.reduced.planned;
-      e.done = f.reduced.done;
-      e.failed = f.reduced.failed;
-    }
-    return out;
+    return FlyBatch(
+        points, "optimize", x_of, [&](const Evaluation& e) { return DeriveCampaign(problem.campaign, edit_for(e.x)); },
+        [&](Evaluation& e, const Flown& f) {
+          const StatisticValue v = EvaluateStatistic(f.reduced, s.objective, 0);
+          e.objective = v.value;
+          e.n = v.n;
+          e.n_without_value = v.n_without_value;
+          e.f = std::isfinite(v.value) ? (s.objective.maximize ? -v.value : v.value) : kPenalty;
+          e.constraints = EvaluateConstraints(f.reduced, s.constraints, 0);
+          for (const ConstraintValue& cv : e.constraints) e.feasible = e.feasible && cv.g <= 0;
+          e.runs = f.reduced.planned;
+        },
+        options.out, options.execution, current->interrupted);
   };
   auto print = [&](const Evaluation& e) {
     if (options.quiet) return;
@@ -747,46 +761,22 @@ WorstCaseResult RunWorstCase(const Problem& problem, const SearchOptions& option
   // 2. Optional global search, 3. local search from the worst point so far: one run each.
   Evaluator* current = nullptr;
   auto fly = [&](const std::vector<Point>& points) {
-    std::vector<Evaluation> out;
-    std::vector<campaigns::LoadedCampaign> campaigns;
-    campaigns.reserve(points.size());
-    std::vector<Flight> flights;
-    for (const Point& p : points) {
-      Evaluation e;
-      e.index = p.flight;
-      e.phase = "search";
-      e.z = p.z;
-      e.x = x_of(p.z);
-      e.dir = EvalDir(p.flight);
-      e.batch = points.front().flight;
-      e.batch_size = static_cast<int>(points.size());
-      CampaignEdit edit = base_edit();
-      for (std::size_t i = 0; i < d; ++i) edit.values.emplace_back(w.inputs[i].pointer, e.x[i]);
-      campaigns.push_back(DeriveCampaign(base, edit));
-      out.push_back(std::move(e));
-    }
-    for (std::size_t i = 0; i < points.size(); ++i)
-      flights.push_back({&campaigns[i], options.out / out[i].dir, false});
-    const std::vector<Flown> flown = FlyCampaigns(flights, options.execution);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      Evaluation& e = out[i];
-      const Flown& f = flown[i];
-      e.wall = f.wall;
-      e.fly_wall = f.fly_wall;
-      if (f.totals.interrupted) {
-        current->interrupted = true;
-        return out;
-      }
-      const std::vector<double> values = MetricValues(f.reduced, w.metric, 0);
-      e.objective = values.empty() ? NAN : values.front();
-      e.n = std::isfinite(e.objective) ? 1 : 0;
-      e.n_without_value = 1 - e.n;
-      e.f = f_of(e.objective);
-      e.runs = 1;
-      e.done = f.reduced.done;
-      e.failed = f.reduced.failed;
-    }
-    return out;
+    return FlyBatch(
+        points, "search", x_of,
+        [&](const Evaluation& e) {
+          CampaignEdit edit = base_edit();
+          for (std::size_t i = 0; i < d; ++i) edit.values.emplace_back(w.inputs[i].pointer, e.x[i]);
+          return DeriveCampaign(base, edit);
+        },
+        [&](Evaluation& e, const Flown& f) {
+          const std::vector<double> values = MetricValues(f.reduced, w.metric, 0);
+          e.objective = values.empty() ? NAN : values.front();
+          e.n = std::isfinite(e.objective) ? 1 : 0;
+          e.n_without_value = 1 - e.n;
+          e.f = f_of(e.objective);
+          e.runs = 1;
+        },
+        options.out, options.execution, current->interrupted);
   };
   Evaluator ev(ws, fly, print, w.batch);
   current = &ev;
